@@ -84,7 +84,7 @@ egm::OperatingCondition parse_operating_condition(const std::string& spec) {
   bool have_p = false, have_n = false;
   std::stringstream ss(spec);
   std::string item;
-  const std::string valid = "pressure_bar, speed_rpm, inlet_bar, case_bar, temperature_c";
+  const std::string valid = "pressure_bar, speed_rpm, inlet_bar, case_bar, temperature_c, case_temperature_c";
   while (std::getline(ss, item, ',')) {
     const auto eq = item.find('=');
     if (eq == std::string::npos)
@@ -106,6 +106,7 @@ egm::OperatingCondition parse_operating_condition(const std::string& spec) {
     else if (key == "inlet_bar") { need(v >= -1 && v <= 2000, "an inlet pressure in bar (gauge) >= -1"); op.inlet_pressure_pa = egm::kAtmosphere_Pa + v * 1e5; }
     else if (key == "case_bar") { need(v >= -1 && v <= 2000, "a case (drain) pressure in bar (gauge) >= -1"); op.case_pressure_pa = egm::kAtmosphere_Pa + v * 1e5; }
     else if (key == "temperature_c") { need(v > -60 && v < 300, "a fluid temperature in C in (-60, 300)"); op.temperature_k = v + 273.15; }
+    else if (key == "case_temperature_c") { need(v > -60 && v < 300, "a case (drain) temperature in C in (-60, 300)"); op.case_temperature_k = v + 273.15; }
     else throw egm::InputError("--op: unknown key '" + key + "'; valid keys are: " + valid);
   }
   if (!have_p) throw egm::InputError("--op: missing pressure_bar (delivery pressure, bar gauge)");
@@ -141,6 +142,7 @@ static egm::BushingState parse_fixed_gap(const std::string& spec) {
 static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, const egm::OperatingCondition& op,
                                std::ostream& out);
 
+
 // --linear-solver and --cavitation into the film options.
 static void film_solver_options(const EvaluateArgs& a, egm::FilmOptions& f) {
   if (!egm::linear_solver_from_name(a.linear_solver, &f.linear_solver))
@@ -171,6 +173,7 @@ int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
   opt.grid.refine = a.refine;
   opt.film.flow_factors = !a.full_film;
   opt.contact = !(a.full_film || a.no_contact);
+  opt.thermal = !a.isothermal;
   film_solver_options(a, opt.film);
   make_dir(a.out_dir);
   if (!a.no_deformation) opt.deformation = deformation_model(d, a.quiet, out);
@@ -184,8 +187,8 @@ int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
                 (op.outlet_pressure_pa - egm::kAtmosphere_Pa) / 1e5, op.speed_rad_per_s * 30 / egm::kPi,
                 op.temperature_k - 273.15, a.full_film ? "full film" : "average flow (mixed)");
   out << b;
-  std::snprintf(b, sizeof b, "cavitation: %s; deformation: %s\n", a.cavitation.c_str(),
-                a.no_deformation ? "off (rigid)" : "on (EHD)");
+  std::snprintf(b, sizeof b, "cavitation: %s; deformation: %s; thermal: %s\n", a.cavitation.c_str(),
+                a.no_deformation ? "off (rigid)" : "on (EHD)", opt.thermal ? "on" : "off (isothermal)");
   out << b;
   out << "                       drive      driven   interface     machine\n";
   auto row = [&](const char* name, double v0, double v1, double scale, const char* unit) {
@@ -211,6 +214,14 @@ int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
     std::snprintf(b, sizeof b, "EHD coupling       %s in %d iterations; deformation %.3f .. %.3f um\n",
                   r.ehd_converged ? "converged" : "NOT converged", r.ehd_iterations, r.min_deformation_m * 1e6,
                   r.max_deformation_m * 1e6);
+    out << b;
+  }
+  if (r.thermal) {
+    std::snprintf(b, sizeof b, "film temperature   max %.2f C, mean %.2f C (%s in %d iterations); heat %.4g W = %.4g convected + "
+                  "%.4g bushing + %.4g gears (balance error %.1e)\n", r.max_film_temperature_k - 273.15,
+                  r.mean_film_temperature_k - 273.15, r.thermal_converged ? "converged" : "NOT converged",
+                  r.thermal_iterations, r.heat_generated_w, r.heat_convected_w, r.heat_to_bushing_w, r.heat_to_gears_w,
+                  r.heat_balance_error);
     out << b;
   }
   for (const auto& g : r.gears) out << "  " << g.film.summary.BriefReport() << '\n';
@@ -248,6 +259,7 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
   o.contact = !(a.full_film || a.no_contact);
   o.steps_per_period = a.steps_per_period;
   o.max_periods = a.max_periods;
+  o.thermal = !a.isothermal;
   film_solver_options(a, o.film);
   std::string err;
   if (!o.IsValid(&err)) throw egm::InputError("evaluate: " + err);
@@ -261,12 +273,13 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
   const egm::Metrics& m = r.metrics;
   char b[600];
   std::snprintf(b, sizeof b,
-                "%s at %.0f bar, %.0f rpm, %.0f C: %s model, contact %s, cavitation %s, deformation %s\n"
+                "%s at %.0f bar, %.0f rpm, %.0f C: %s model, contact %s, cavitation %s, deformation %s, thermal %s\n"
                 "status             %s%s%s\n"
                 "periods            %d (period-map residual %.2e), %d film solves, %.2f s\n",
                 d.name.c_str(), (op.outlet_pressure_pa - egm::kAtmosphere_Pa) / 1e5, op.speed_rad_per_s * 30 / egm::kPi,
                 op.temperature_k - 273.15, o.film.flow_factors ? "mixed (average-flow)" : "full-film",
-                o.contact ? "on" : "off", a.cavitation.c_str(), o.deformation ? "on" : "off", egm::to_string(r.status),
+                o.contact ? "on" : "off", a.cavitation.c_str(), o.deformation ? "on" : "off", o.thermal ? "on" : "off",
+                egm::to_string(r.status),
                 r.message.empty() ? "" : ": ", r.message.c_str(), r.periods, r.periodic_error, r.film_solves,
                 r.wall_time_in_seconds);
   out << b;
@@ -291,7 +304,17 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 m.torque_lateral_nm * d.interfaces, m.t_nd, m.torque_ideal_nm, m.torque_lateral_nm * d.interfaces,
                 m.torque_gear_contact_nm, m.eta_hm);
   out << b;
-  out << "wrote              " << a.out_dir << "/summary.json, history.csv, fields.vtk, {h,p,theta,contact}.png and mean_*.png\n";
+  if (o.thermal) {
+    std::snprintf(b, sizeof b,
+                  "film temperature   max %.2f C, mean %.2f C (inlet %.1f C); heat %.4g W = %.4g convected + %.4g into the "
+                  "solids (balance error %.1e); %d updates, last change %.3g K, %.2f s\n",
+                  m.max_film_temperature_k - 273.15, m.mean_film_temperature_k - 273.15, op.temperature_k - 273.15,
+                  m.heat_generated_w, m.heat_convected_w, m.heat_to_solids_w, m.heat_balance_error, m.thermal_updates,
+                  m.temperature_change_k, r.thermal_time_in_seconds);
+    out << b;
+  }
+  out << "wrote              " << a.out_dir << "/summary.json, history.csv, fields.vtk, {h,p,theta,contact" << (o.thermal ? ",temperature" : "")
+      << "}.png and mean_*.png\n";
   return r.status == egm::EvalStatus::Failed ? 1 : 0;
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <limits>
 
@@ -25,6 +26,10 @@ bool ModelOptions::IsValid(std::string* e) const {
   if (max_step_iterations < 1) return bad("max_step_iterations must be >= 1");
   if (!(step_tolerance > 0)) return bad("step_tolerance must be > 0");
   if (!(initial_gap_m > 0)) return bad("initial_gap_m must be > 0");
+  if (!(thermal_tolerance_k > 0)) return bad("thermal_tolerance_k must be > 0");
+  if (max_thermal_settling < 1) return bad("max_thermal_settling must be >= 1");
+  if (!(thermal_relaxation > 0 && thermal_relaxation <= 1)) return bad("thermal_relaxation must be in (0, 1]");
+  if (!thermal_options.IsValid(e)) return false;
   return film.IsValid(e);
 }
 
@@ -195,6 +200,7 @@ class Marcher {
     steps_.resize(o.steps_per_period);
     u_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
+    T_.resize(o.steps_per_period);
   }
 
   const StepGeometry& geometry(int step) {
@@ -257,6 +263,7 @@ class Marcher {
       }
       pr.fluid = d_.fluid;
       pr.temperature_k = op_.temperature_k;
+      if (o_.thermal && T_[step][g].size() == static_cast<std::size_t>(n)) pr.temperature_k_cell = T_[step][g];
       pr.sigma1_m = d_.gears.roughness_rq_m;
       pr.sigma2_m = d_.bushing.roughness_rq_m;
       // JFO warm start: this step's own last cavity (same angle) if any, else the caller's guess
@@ -351,6 +358,65 @@ class Marcher {
     return false;
   }
 
+  // Energy equation of both gears' films of an evaluated step (PHYSICS.md §10).
+  bool solve_thermal(const StepEval& E, std::array<ThermalSolution, 2>& out, std::string* msg) {
+    const auto t0 = Clock::now();
+    bool ok = true;
+    for (int g = 0; g < 2; ++g) {
+      const FilmProblem& pr = E.problem[g];
+      std::vector<double> heat;
+      if (contact_.active()) {
+        heat.assign(E.contact_p[g].size(), 0.0);
+        for (std::size_t c = 0; c < heat.size(); ++c)
+          heat[c] = d_.contact.friction_coefficient * E.contact_p[g][c] * std::abs(pr.u_eta_m_per_s[c]);
+      }
+      const ThermalProblem tp = make_gap_thermal_problem(d_, op_, pr, E.film[g], o_.film, heat.empty() ? nullptr : &heat,
+                                                         o_.thermal_options);
+      out[g] = solve_film_temperature(tp, o_.thermal_options);
+      if (!out[g].ok()) { ok = false; *msg = std::string(g == 0 ? "drive" : "driven") + " gear thermal: " + out[g].message; }
+    }
+    thermal_time_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    return ok;
+  }
+  // Replace step s's temperature fields by the solutions' film temperatures
+  // (non-film cells keep the inlet value); returns the max change (K).
+  double set_temperature(int step, const std::array<ThermalSolution, 2>& T, double relax = 1.0) {
+    double dT = 0;
+    for (int g = 0; g < 2; ++g) {
+      const GapGrid& gg = *geometry(step).gg[g];
+      const std::size_t n = gg.cell_patch.size();
+      std::vector<double>& cur = T_[step][g];
+      if (cur.size() != n) cur.assign(n, op_.temperature_k);
+      for (std::size_t c = 0; c < n; ++c) {
+        if (gg.cell_patch[c] != kFilmCell || !std::isfinite(T[g].temperature_k[c])) continue;
+        dT = std::max(dT, std::abs(T[g].temperature_k[c] - cur[c]));
+        cur[c] += relax * (T[g].temperature_k[c] - cur[c]);
+      }
+    }
+    return dT;
+  }
+  double thermal_time() const { return thermal_time_; }
+  // Step `to`'s temperature from step `from`'s, turned with the gear: a
+  // bushing-fixed field seen from the gear frame moves against the rotation
+  // by the cells the gear turns between the two steps.
+  void copy_temperature(int to, int from) {
+    for (int g = 0; g < 2; ++g) {
+      const GapGrid& gt = *geometry(to).gg[g];
+      const StructuredGrid& G = gt.grid;
+      const std::vector<double>& src = T_[from][g];
+      if (src.size() != static_cast<std::size_t>(G.cells())) continue;
+      const int cps = G.n_eta / pair_.gear().teeth() / o_.steps_per_period;
+      const int shift = (pair_.angular_velocity(g, 1.0) > 0 ? 1 : -1) * (to - from) * cps;
+      std::vector<double>& dst = T_[to][g];
+      dst.assign(G.cells(), op_.temperature_k);
+      for (int j = 0; j < G.n_eta; ++j)
+        for (int i = 0; i < G.n_xi(); ++i) {
+          const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
+          if (gt.cell_patch[G.index(i, jn)] == kFilmCell) dst[G.index(i, jn)] = src[G.index(i, j)];
+        }
+    }
+  }
+
   const GearPair& pair() const { return pair_; }
   double dt() const { return dt_; }
   double period() const { return period_s_; }
@@ -374,6 +440,8 @@ class Marcher {
   std::vector<StepGeometry> steps_;
   std::vector<std::array<std::vector<double>, 2>> u_;  // EHD deformation per step of the period
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
+  std::vector<std::array<std::vector<double>, 2>> T_;  // film temperature per step of the period (thermal)
+  double thermal_time_ = 0;
   int film_solves_ = 0;
 };
 
@@ -393,6 +461,12 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     std::array<std::vector<double>, 2> theta_guess;
     Mat3 B = Mat3::Zero();
     Vec3 last_G = Vec3::Zero(), last_start = Vec3::Zero();
+    // line search on the period map: the last accepted start, its residual and the correction taken from it
+    double accepted_gnorm = std::numeric_limits<double>::infinity();
+    Vec3 accepted_start = Vec3::Zero(), accepted_step = Vec3::Zero();
+    int halvings = 0;
+    Vec3 last_period_G = Vec3::Zero();  // h_end - h_start of the last period marched
+    double thermal_omega = 1.0, last_dT = std::numeric_limits<double>::infinity();
     std::vector<StepRecord> period;
     StepEval E;
     // Phase 1: the period-averaged quasi-static equilibrium (rates zero) on a
@@ -404,15 +478,24 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     // close to it.
     const int stride = nsteps % 4 == 0 ? nsteps / 4 : 1;
     const double navg = static_cast<double>(nsteps / stride);
-    double dtau = M.period(), last_norm = -1;
+    // Thermal: settle, solve the temperature at every step at the settled
+    // state (quasi-static), settle again, until the temperatures change less
+    // than the tolerance (or max_thermal_settling rounds).
+    const int rounds = o.thermal ? o.max_thermal_settling : 1;
+    std::vector<StepEval> settled(nsteps);  // the settling steps' last evaluations (thermal)
+    for (int round = 0; round < rounds; ++round) {
+    // after a temperature update the state is near its equilibrium: start
+    // with a long pseudo step (Newton-like) instead of the physical settling
+    double dtau = round == 0 ? M.period() : 64 * M.period(), last_norm = -1;
     for (int it = 0; it < 60; ++it) {
       Vec3 Rbar = Vec3::Zero();
       Mat3 Kbar = Mat3::Zero(), Cbar = Mat3::Zero();
       double hmin = 1e9;
       bool ok = true;
       for (int s = stride - 1; s < nsteps; s += stride) {
-        const StepEval Es = M.eval(s, h, Vec3::Zero(), nullptr);
+        StepEval Es = M.eval(s, h, Vec3::Zero(), nullptr);
         if (!Es.ok) { ok = false; break; }
+        if (o.thermal) settled[s] = Es;
         Rbar += Es.residual / navg;
         Kbar += (Es.film_stiffness + Es.contact_stiffness) / navg;
         Cbar += Es.damping / navg;
@@ -447,6 +530,37 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       h += dh;
       if (o.on_progress) o.on_progress(std::min(0.2, 0.01 * (it + 1)), "settling the bushing");
     }
+    if (!o.thermal) break;
+    // (only the settling steps: the others get theirs turned from the
+    // nearest settling step below, and their own from the first period)
+    double dT = 0;
+    for (int s = stride - 1; s < nsteps; s += stride) {
+      const StepEval& Es = settled[s];  // evaluated at the settled state
+      std::array<ThermalSolution, 2> Ts;
+      std::string msg;
+      if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) { dT = 0; break; }  // the march reports what fails
+      dT = std::max(dT, M.set_temperature(s, Ts, round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation)));
+    }
+    res.metrics.thermal_updates++;
+    res.metrics.temperature_change_k = dT;
+    if (o.on_progress) o.on_progress(0.2, "thermal settling, change " + std::to_string(dT) + " K");
+    // the march's once-per-period updates finish the coupling
+    if (dT <= 4 * o.thermal_tolerance_k) break;
+    }
+    if (o.thermal && stride > 1) {
+      // the other steps: from the nearest settling step, turned with the gear,
+      // then one quasi-static solve of their own at the settled state
+      for (int s = 0; s < nsteps; ++s)
+        if ((s + 1) % stride != 0) M.copy_temperature(s, std::min(nsteps - 1, (s / stride + 1) * stride - 1));
+      for (int s = 0; s < nsteps; ++s) {
+        if ((s + 1) % stride == 0) continue;
+        const StepEval Es = M.eval(s, h, Vec3::Zero(), nullptr);
+        std::array<ThermalSolution, 2> Ts;
+        std::string msg;
+        if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) break;  // the march reports what fails
+        M.set_temperature(s, Ts);
+      }
+    }
     h_start = h;
     // Phase 2: march full periods by backward Euler; Newton/Broyden on the
     // period map G(h_start) = h_end - h_start until periodic.
@@ -459,12 +573,13 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       h = h_start;
       Mat3 monodromy = Mat3::Identity();  // d h_end / d h_start along the march
       // bushing-frame period averages, accumulated on the end-angle grids
-      std::array<std::vector<double>, 2> acc_h, acc_p, acc_c, acc_t, acc_n, acc_np;
+      std::array<std::vector<double>, 2> acc_h, acc_p, acc_c, acc_t, acc_n, acc_np, acc_T;
       for (int g = 0; g < 2; ++g) {
         const int nc = M.step_geometry(nsteps - 1).gg[g] ? M.step_geometry(nsteps - 1).gg[g]->grid.cells()
                                                          : M.geometry(nsteps - 1).gg[g]->grid.cells();
-        for (auto* v : {&acc_h, &acc_p, &acc_c, &acc_t, &acc_n, &acc_np}) (*v)[g].assign(nc, 0.0);
+        for (auto* v : {&acc_h, &acc_p, &acc_c, &acc_t, &acc_n, &acc_np, &acc_T}) (*v)[g].assign(nc, 0.0);
       }
+      std::vector<std::array<ThermalSolution, 2>> period_T(o.thermal ? nsteps : 0);
       for (int s = 0; s < nsteps; ++s) {
         int iters = 0;
         std::string msg;
@@ -490,6 +605,13 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
           return res;
         }
         rate = (h - hp) / dt;
+        if (o.thermal && !M.solve_thermal(E, period_T[s], &msg)) {
+          res.status = EvalStatus::Failed;
+          res.message = "period " + std::to_string(per + 1) + ": " + msg;
+          res.film_solves = M.film_solves();
+          res.wall_time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+          return res;
+        }
         // backward Euler R(h1, (h1 - h0)/dt) = 0  =>  dh1/dh0 = J^-1 C / dt
         {
           const Mat3 J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
@@ -524,6 +646,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
               acc_h[g][ce] += E.problem[g].h_m[c];
               acc_c[g][ce] += E.contact_p[g][c];
               acc_t[g][ce] += E.film[g].theta.empty() ? 1.0 : E.film[g].theta[c];
+              if (o.thermal) acc_T[g][ce] += period_T[s][g].temperature_k[c];
               acc_n[g][ce] += 1;
             }
           }
@@ -560,6 +683,23 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         rec.torque_nm = fr.torque_nm + E.contact_friction_power / op.speed_rad_per_s;
         rec.cavitated_area_fraction = fr.cavitated_area_fraction;
         rec.net_flow_error = fr.net_flow_error;
+        if (o.thermal) {
+          double area = 0, tsum = 0;
+          for (int g = 0; g < 2; ++g) {
+            const ThermalSolution& Ts = period_T[s][g];
+            fr.gears[g].thermal = Ts;
+            double a = 0;
+            for (int c = 0; c < static_cast<int>(E.problem[g].cell_patch.size()); ++c)
+              if (E.problem[g].cell_patch[c] == kFilmCell) a += E.problem[g].film_area(c);
+            area += a;
+            tsum += a * Ts.mean_temperature_k;
+            rec.max_film_temperature_k = std::max(rec.max_film_temperature_k, Ts.max_temperature_k);
+            rec.heat_generated_w += Ts.generated_w();
+            rec.heat_convected_w += Ts.enthalpy_outflow_w + Ts.squeeze_enthalpy_w;
+            rec.heat_to_solids_w += Ts.bushing_heat_w + Ts.gear_heat_w;
+          }
+          rec.mean_film_temperature_k = area > 0 ? tsum / area : 0;
+        }
         period.push_back(rec);
         res.history.push_back(rec);
         if (s == nsteps - 1) {
@@ -578,6 +718,11 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
               res.mean_theta[g][c] = acc_t[g][c] / acc_n[g][c];
             }
             res.snapshot_contact_pa[g] = E.contact_p[g];
+            if (o.thermal) {
+              res.mean_temperature_k[g].assign(nc, nan);
+              for (std::size_t c = 0; c < nc; ++c)
+                if (acc_n[g][c] > 0) res.mean_temperature_k[g][c] = acc_T[g][c] / acc_n[g][c];
+            }
           }
           res.snapshot = std::move(fr);
           res.snapshot_phi_rad = M.step_geometry(s).phi;
@@ -615,22 +760,60 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       Vec3 step = (B.transpose() * B + mu * mu * Mat3::Identity()).ldlt().solve(-B.transpose() * G);
       if (!step.allFinite()) step = G;  // plain march
       res.periodic_error = std::max(G.lpNorm<Eigen::Infinity>(), step.lpNorm<Eigen::Infinity>()) / hbar;
-      if (res.periodic_error <= o.periodic_tolerance) {
+      // once per period: the temperatures of this period's films for the next
+      double dT = 0;
+      if (o.thermal) {
+        // Adaptive relaxation: the full update while the temperature changes
+        // contract, halved (down to o.thermal_relaxation) when they stop
+        // shrinking, i.e. when the coupling starts to overshoot.
+        for (int s = 0; s < nsteps; ++s) dT = std::max(dT, M.set_temperature(s, period_T[s], thermal_omega));
+        if (dT > 0.7 * last_dT) thermal_omega = std::max(o.thermal_relaxation, 0.5 * thermal_omega);
+        last_dT = dT;
+        res.metrics.thermal_updates++;
+        res.metrics.temperature_change_k = dT;
+      }
+      if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k) {
         res.status = EvalStatus::Converged;
         break;
       }
+      // Safeguard, a backtracking line search on the period map: if the last
+      // correction made the residual |G| grow (Newton overshoots on this
+      // non-smooth map, where contact and cavitation switch on and off, and
+      // can cycle), go back along that correction by halves, at most twice,
+      // before accepting a worse start.
+      const double gnorm = G.lpNorm<Eigen::Infinity>();
+      last_period_G = G;
+      // (only while the temperatures hold still: their update changes the map)
+      if (gnorm > accepted_gnorm && halvings < 2 && (!o.thermal || last_dT <= o.thermal_tolerance_k)) {
+        ++halvings;
+        accepted_step *= 0.5;
+        h_start = accepted_start + accepted_step;
+        continue;
+      }
+      halvings = 0;
+      accepted_gnorm = gnorm;
+      accepted_start = h_start;
       // never much further than the march itself went (a strongly contracting
       // period map makes the step the plain march h_start <- h_end)
       const double lim = std::max(0.5 * hbar, 1.5 * G.lpNorm<Eigen::Infinity>());
       if (step.lpNorm<Eigen::Infinity>() > lim) step *= lim / step.lpNorm<Eigen::Infinity>();
+      accepted_step = step;
       h_start += step;
     }
     if (res.status != EvalStatus::Converged) {
       res.status = EvalStatus::NotPeriodic;
       char b[200];
-      std::snprintf(b, sizeof b, "no periodic steady state after %d periods (period-map residual %.2e of the mean gap)",
-                    res.periods, res.periodic_error);
+      std::snprintf(b, sizeof b, "no periodic steady state after %d periods (period-map residual %.2e of the mean gap, "
+                    "temperature change %.3g K)", res.periods, res.periodic_error, res.metrics.temperature_change_k);
       res.message = b;
+      // Where it is still moving: a gap that keeps opening (or closing) at one
+      // corner period after period is a moment the balance does not hold.
+      int k = 0;
+      for (int i = 1; i < 3; ++i)
+        if (std::abs(last_period_G[i]) > std::abs(last_period_G[k])) k = i;
+      std::snprintf(b, sizeof b, "; the gap at T%d still %s by %.3g um per period", k,
+                    last_period_G[k] > 0 ? "opens" : "closes", std::abs(last_period_G[k]) * 1e6);
+      res.message += b;
     }
     res.last_period = period;
     res.film_solves = M.film_solves();
@@ -652,7 +835,15 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       m.cavitated_area_percent += 100 * r.cavitated_area_fraction / n;
       m.net_flow_error = std::max(m.net_flow_error, r.net_flow_error);
       m.torque_lateral_nm += r.torque_nm / n;
+      m.max_film_temperature_k = std::max(m.max_film_temperature_k, r.max_film_temperature_k);
+      m.mean_film_temperature_k += r.mean_film_temperature_k / n;
+      m.heat_generated_w += r.heat_generated_w / n;
+      m.heat_convected_w += r.heat_convected_w / n;
+      m.heat_to_solids_w += r.heat_to_solids_w / n;
     }
+    if (m.heat_generated_w > 0)
+      m.heat_balance_error = std::abs(m.heat_generated_w - m.heat_convected_w - m.heat_to_solids_w) / m.heat_generated_w;
+    res.thermal_time_in_seconds = M.thermal_time();
     m.total_power_w = m.shear_power_w + m.leakage_power_w;
     m.machine_total_power_w = m.total_power_w * d.interfaces;
     m.machine_drain_leakage_m3_per_s = m.drain_leakage_m3_per_s * d.interfaces;

@@ -108,6 +108,10 @@ std::string FilmProblem::check() const {
   for (std::size_t c = 0; c < n; ++c)
     if (cell_patch[c] == kFilmCell && !std::isfinite(h_m[c])) return "non-finite film thickness at cell " + std::to_string(c);
   if (!(temperature_k > 0)) return "temperature must be > 0 K";
+  if (!temperature_k_cell.empty()) {
+    if (temperature_k_cell.size() != n) return "temperature_k_cell has " + std::to_string(temperature_k_cell.size()) + " entries, grid has " + std::to_string(n) + " cells";
+    for (double t : temperature_k_cell) if (!(t > 0) || !std::isfinite(t)) return "temperature_k_cell: non-positive or non-finite temperature";
+  }
   if (sigma1_m < 0 || sigma2_m < 0) return "roughness must be >= 0";
   return "";
 }
@@ -164,7 +168,9 @@ class PsiTable {
   }
   double p_hi() const { return p0_ + dp_ * (psi_.size() - 1); }
   // dPsi/dp = rho/mu at p, interpolated from the nodes.
+  // A NaN argument (a diverged iterate) gives NaN, never an index out of the table.
   double slope_at(double p) const {
+    if (std::isnan(p)) return p;
     const int n = static_cast<int>(psi_.size()) - 1;
     const double x = std::clamp((p - p0_) / dp_, 0.0, static_cast<double>(n));
     const int k = std::min(n - 1, static_cast<int>(x));
@@ -172,6 +178,7 @@ class PsiTable {
     return (1 - w) * s_[k] + w * s_[k + 1];
   }
   double psi(double p) const {
+    if (std::isnan(p)) return p;
     const int n = static_cast<int>(psi_.size()) - 1;
     if (p <= p0_) return psi_[0] + s_[0] * (p - p0_);
     if (p >= p_hi()) return psi_[n] + s_[n] * (p - p_hi());
@@ -180,6 +187,7 @@ class PsiTable {
   }
   // Inverse, by cubic Hermite on a uniform grid in Psi (built with the table).
   double p(double v) const {
+    if (std::isnan(v)) return v;
     const int n = static_cast<int>(ip_.size()) - 1;
     if (v <= psi_.front()) return p0_ + (v - psi_.front()) / s_.front();
     if (v >= psi_.back()) return p_hi() + (v - psi_.back()) / s_.back();
@@ -192,6 +200,7 @@ class PsiTable {
   }
   // Exact inverse of the forward Hermite table (binary search + Newton).
   double p_exact(double v) const {
+    if (std::isnan(v)) return v;
     const int n = static_cast<int>(psi_.size()) - 1;
     if (v <= psi_[0]) return p0_ + (v - psi_[0]) / s_[0];
     if (v >= psi_[n]) return p_hi() + (v - psi_[n]) / s_[n];
@@ -356,8 +365,8 @@ struct CellCoef {
 
 // A face between film cell P and film cell N (interior), or a film cell and a
 // Dirichlet patch (boundary). couette = (U_n / 2) * ht_face * L, positive out of P.
-struct InteriorFace { int P, N; double a, couette; double L, dP, dN, un; };
-struct BoundaryFace { int P; int patch; double p_face, a, couette; double L, dP, un; };
+struct InteriorFace { int P, N; double a, couette; double L, dP, dN, un; int sP, sN; };  // sP, sN: side of P, of N
+struct BoundaryFace { int P; int patch; double p_face, a, couette; double L, dP, un; int sP; };
 
 struct Discretization {
   std::vector<int> unknown;          // cell -> unknown index or -1
@@ -397,6 +406,10 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
     k.phic = flow::phi_c(h, sigma);
     return k;
   };
+  // Temperature factor of the Poiseuille conductance (see FilmProblem::temperature_k_cell).
+  const bool per_cell_T = !pr.temperature_k_cell.empty();
+  const double T_ref = pr.temperature_k;
+  const double s_ref = per_cell_T ? pr.fluid.density_kg_per_m3(kAtmosphere_Pa, T_ref) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, T_ref) : 1.0;
   for (int c : D.cell_of) {
     const double h = std::max(pr.h_m[c], floor);
     CellCoef& k = D.coef[c];
@@ -408,6 +421,13 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
       k.dk = (a.k - b.k) / dh;
       k.dht = (a.ht - b.ht) / dh;
       k.dphic = (a.phic - b.phic) / dh;
+    }
+    if (per_cell_T) {
+      const double Tc = pr.temperature_k_cell[c];
+      const double g = Tc == T_ref ? 1.0
+                                   : pr.fluid.density_kg_per_m3(kAtmosphere_Pa, Tc) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, Tc) / s_ref;
+      k.k *= g;
+      k.dk *= g;
     }
   }
   auto u_xi = [&](int c) { return pr.u_xi_m_per_s.empty() ? 0.0 : pr.u_xi_m_per_s[c]; };
@@ -431,7 +451,7 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
       const double ht = (dP * a.ht / a.k + dN * b.ht / b.k) / (dP / a.k + dN / b.k);  // flux-consistent with a_face (exact at a step)
       const double un = (1 - w) * un_P + w * un_N;
       // each interior face once: from the lower-index cell
-      if (P < N_cell) D.inner.push_back({P, N_cell, a_face, 0.5 * un * ht * L, L, dP, dN, un});
+      if (P < N_cell) D.inner.push_back({P, N_cell, a_face, 0.5 * un * ht * L, L, dP, dN, un, side, side ^ 1});
       return;
     }
     const int label = N_cell >= 0 ? pr.cell_patch[N_cell] : edge_label;
@@ -441,7 +461,7 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
       const double f = pr.boundary_fraction[4 * static_cast<std::size_t>(P) + side];
       if (!std::isnan(f)) dP = f * (dP + dN);
     }
-    D.bnd.push_back({P, label, pf, L * D.coef[P].k / dP, 0.5 * un_P * D.coef[P].ht * L, L, dP, un_P});
+    D.bnd.push_back({P, label, pf, L * D.coef[P].k / dP, 0.5 * un_P * D.coef[P].ht * L, L, dP, un_P, side});
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int c : D.cell_of) {
@@ -678,7 +698,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     // lagged density at the new pressures
     for (int u = 0; u < nu; ++u) {
       const double p = table.p(psi_cav + std::max(phi[u], 0.0));
-      rho[D.cell_of[u]] = pr.fluid.density_kg_per_m3(std::max(p, 0.0), T);
+      rho[D.cell_of[u]] = pr.fluid.density_kg_per_m3(std::max(p, 0.0), pr.cell_temperature_k(D.cell_of[u]));
     }
   }
   for (int u = 0; u < nu; ++u) {
@@ -794,7 +814,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   const double T = pr.temperature_k;
   PsiTable table = cached_table(pr.fluid, T, std::max(2 * p_max, p_max + 2e7));
   std::vector<double> rho(G.cells());
-  for (int c = 0; c < G.cells(); ++c) rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), T);
+  for (int c = 0; c < G.cells(); ++c) rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), pr.cell_temperature_k(c));
   const double p_scale = std::max(p_max - std::min(p_min, p_max), 1e5);
   const bool constant = pr.fluid.kind == FluidKind::Constant;
 
@@ -835,7 +855,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       change = std::max(change, std::abs(p - S.p_pa[c]));
       S.p_pa[c] = p;
       p_top = std::max(p_top, p);
-      rho[c] += relax * (pr.fluid.density_kg_per_m3(std::max(p, 0.0), T) - rho[c]);
+      rho[c] += relax * (pr.fluid.density_kg_per_m3(std::max(p, 0.0), pr.cell_temperature_k(c)) - rho[c]);
     }
     if (!std::isfinite(p_top) || p_top > kMaxFilmPressure_Pa) {
       // Picard diverging: restart Newton (below) from the first iterate, or,
@@ -845,7 +865,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
         S.p_pa[c] = table.p(x[u]);
-        rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), T);
+        rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), pr.cell_temperature_k(c));
       }
       change = 0;
       break;
@@ -868,8 +888,9 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
         const double p = std::max(table.p(v[u]), 0.0);
-        rh[c] = pr.fluid.density_kg_per_m3(p, T);
-        drh[c] = pr.fluid.compressibility_per_pa(p, T) * rh[c] / table.slope_at(p);
+        const double Tc = pr.cell_temperature_k(c);
+        rh[c] = pr.fluid.density_kg_per_m3(p, Tc);
+        drh[c] = pr.fluid.compressibility_per_pa(p, Tc) * rh[c] / table.slope_at(p);
       }
     };
     std::vector<double> rh(G.cells()), drh(G.cells());
@@ -938,7 +959,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       const int c = D.cell_of[u];
       S.p_pa[c] = table.p(x[u]);
       p_top = std::max(p_top, S.p_pa[c]);
-      rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), T);
+      rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), pr.cell_temperature_k(c));
     }
     if (!std::isfinite(p_top) || p_top > kMaxFilmPressure_Pa) {
       char m[200];
@@ -1053,17 +1074,29 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   S.patch_volume_flow_m3_per_s.assign(pr.patch_pressure_pa.size(), 0.0);
   S.patch_pressure_flow_w.assign(pr.patch_pressure_pa.size(), 0.0);
   std::vector<double> imbalance(nu, 0.0);
+  S.face_mass_flow_kg_per_s.assign(4 * static_cast<std::size_t>(G.cells()), 0.0);
+  S.poiseuille_dissipation_w.assign(G.cells(), 0.0);
+  S.cell_squeeze_mass_kg_per_s.assign(G.cells(), 0.0);
   double scale = 0;
   for (const InteriorFace& f : D.inner) {
     const int a = D.unknown[f.P], bb = D.unknown[f.N];
     const double th = f.couette >= 0 ? theta[f.P] : theta[f.N];
-    const double m = f.a * (x[a] - x[bb]) + 0.5 * (rho[f.P] + rho[f.N]) * f.couette * th;
+    const double mp = f.a * (x[a] - x[bb]);
+    const double m = mp + 0.5 * (rho[f.P] + rho[f.N]) * f.couette * th;
     imbalance[a] += m;
     imbalance[bb] -= m;
+    S.face_mass_flow_kg_per_s[4 * static_cast<std::size_t>(f.P) + f.sP] += m;
+    S.face_mass_flow_kg_per_s[4 * static_cast<std::size_t>(f.N) + f.sN] -= m;
+    const double w = mp / (0.5 * (rho[f.P] + rho[f.N])) * (S.p_pa[f.P] - S.p_pa[f.N]);  // Q_pressure dp >= 0
+    S.poiseuille_dissipation_w[f.P] += 0.5 * w;
+    S.poiseuille_dissipation_w[f.N] += 0.5 * w;
   }
   for (const BoundaryFace& f : D.bnd) {
     const int u = D.unknown[f.P];
-    const double m = f.a * (x[u] - table.psi(f.p_face)) + rho[f.P] * f.couette * (f.couette >= 0 ? theta[f.P] : 1.0);
+    const double mp = f.a * (x[u] - table.psi(f.p_face));
+    const double m = mp + rho[f.P] * f.couette * (f.couette >= 0 ? theta[f.P] : 1.0);
+    S.face_mass_flow_kg_per_s[4 * static_cast<std::size_t>(f.P) + f.sP] += m;
+    S.poiseuille_dissipation_w[f.P] += mp / rho[f.P] * (S.p_pa[f.P] - f.p_face);
     imbalance[u] += m;
     S.patch_mass_flow_kg_per_s[f.patch] += m;
     S.patch_volume_flow_m3_per_s[f.patch] += m / rho[f.P];
@@ -1074,6 +1107,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   for (int u = 0; u < nu; ++u) {
     const double m = rho[D.cell_of[u]] * D.squeeze[u] * theta[D.cell_of[u]];
     imbalance[u] += m;
+    S.cell_squeeze_mass_kg_per_s[D.cell_of[u]] = m;
     S.squeeze_mass_rate_kg_per_s += m;
     sq_scale += std::abs(m);
   }
@@ -1090,8 +1124,9 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   S.mu_pa_s.assign(G.cells(), 0.0);
   for (int c = 0; c < G.cells(); ++c) {
     const double p = std::max(S.p_pa[c], 0.0);
-    S.rho_kg_per_m3[c] = pr.fluid.density_kg_per_m3(p, T);
-    S.mu_pa_s[c] = pr.fluid.viscosity_pa_s(p, T);
+    const double Tc = pr.cell_temperature_k(c);
+    S.rho_kg_per_m3[c] = pr.fluid.density_kg_per_m3(p, Tc);
+    S.mu_pa_s[c] = pr.fluid.viscosity_pa_s(p, Tc);
   }
   S.dpdxi_pa_per_m.assign(G.cells(), 0.0);
   S.dpdeta_pa_per_m.assign(G.cells(), 0.0);

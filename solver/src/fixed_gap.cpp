@@ -126,10 +126,16 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
     h_base[g] = G.problem.h_m;
   }
   // Films of both gears, with the EHD fixed point when deformation is on:
-  // h = h_rigid + h_shape + u(p), u relaxed between iterations.
+  // h = h_rigid + h_shape + u(p), u relaxed between iterations; around it,
+  // when thermal, the fixed point film <-> temperature (relaxed).
   std::array<std::vector<double>, 2> u;
   for (int g = 0; g < 2; ++g) u[g].assign(h_base[g].size(), 0.0);
   const int max_it = opt.deformation ? opt.max_ehd_iterations : 1;
+  R.thermal = opt.thermal;
+  R.thermal_converged = !opt.thermal;
+  const int max_thermal = opt.thermal ? opt.max_thermal_iterations : 1;
+  for (int tit = 0; tit < max_thermal; ++tit) {
+  R.ehd_iterations = 0;
   for (int it = 0; it < max_it; ++it) {
     for (int g = 0; g < 2; ++g) {
       GearGapResult& G = R.gears[g];
@@ -157,6 +163,70 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
         G.film = solve_film(G.problem, opt.film);
       }
       break;
+    }
+  }
+  if (!opt.thermal) break;
+  R.thermal_iterations = tit + 1;
+  if (!R.gears[0].film.summary.ok() || !R.gears[1].film.summary.ok()) break;
+  // energy equation of each gear's film with the films just solved
+  double dT = 0;
+  bool thermal_ok = true;
+  for (int g = 0; g < 2; ++g) {
+    GearGapResult& G = R.gears[g];
+    ContactField cf;
+    if (law) {
+      const StructuredGrid& SG = G.gap->grid;
+      std::vector<char> inc(SG.cells());
+      std::vector<double> area(SG.cells());
+      for (int c = 0; c < SG.cells(); ++c) {
+        inc[c] = G.problem.cell_patch[c] == kFilmCell;
+        area[c] = G.problem.film_area(c);
+      }
+      cf = contact_field(SG, inc, area, G.problem.h_m, G.problem.u_xi_m_per_s, G.problem.u_eta_m_per_s, *law,
+                         d.contact.friction_coefficient);
+    }
+    const ThermalProblem tp = make_gap_thermal_problem(d, op, G.problem, G.film, opt.film,
+                                                       law ? &cf.heat_w_per_m2 : nullptr, opt.thermal_options);
+    G.thermal = solve_film_temperature(tp, opt.thermal_options);
+    if (!G.thermal.ok()) { thermal_ok = false; continue; }
+    std::vector<double>& Tc = G.problem.temperature_k_cell;
+    if (Tc.empty()) Tc.assign(G.problem.h_m.size(), op.temperature_k);
+    for (std::size_t c = 0; c < Tc.size(); ++c) {
+      if (G.problem.cell_patch[c] != kFilmCell) continue;
+      const double step = G.thermal.temperature_k[c] - Tc[c];
+      dT = std::max(dT, std::abs(step));
+      Tc[c] += (tit == 0 ? 1.0 : opt.thermal_relaxation) * step;
+    }
+  }
+  if (!thermal_ok) break;
+  if (dT <= opt.thermal_tolerance_k) { R.thermal_converged = true; break; }
+  }
+  if (opt.thermal) {
+    double area = 0, tsum = 0;
+    for (const GearGapResult& G : R.gears) {
+      const ThermalSolution& T = G.thermal;
+      if (!T.ok()) {
+        R.ok = false;
+        R.message += "thermal: " + (T.message.empty() ? std::string("not solved") : T.message) + "; ";
+        continue;
+      }
+      R.max_film_temperature_k = std::max(R.max_film_temperature_k, T.max_temperature_k);
+      double a = 0;
+      for (int c = 0; c < G.gap->grid.cells(); ++c)
+        if (G.problem.cell_patch[c] == kFilmCell) a += G.problem.film_area(c);
+      area += a;
+      tsum += a * T.mean_temperature_k;
+      R.heat_generated_w += T.generated_w();
+      R.heat_convected_w += T.enthalpy_outflow_w + T.squeeze_enthalpy_w;
+      R.heat_to_bushing_w += T.bushing_heat_w;
+      R.heat_to_gears_w += T.gear_heat_w;
+    }
+    if (area > 0) R.mean_film_temperature_k = tsum / area;
+    const double out = R.heat_convected_w + R.heat_to_bushing_w + R.heat_to_gears_w;
+    R.heat_balance_error = R.heat_generated_w > 0 ? std::abs(R.heat_generated_w - out) / R.heat_generated_w : 0.0;
+    if (!R.thermal_converged) {
+      R.ok = false;
+      R.message += "thermal coupling not converged in " + std::to_string(R.thermal_iterations) + " iterations; ";
     }
   }
   if (opt.deformation) {

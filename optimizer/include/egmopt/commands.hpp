@@ -25,6 +25,7 @@ struct EvaluateArgs {
   bool deformation = false;       // full evaluation: deformation only with this (experimental)
   int steps_per_period = 16;
   int max_periods = 10;
+  bool isothermal = false;  // thermal model off (it is on by default)
   bool quiet = false;  // no progress bar
 };
 int run_evaluate(const EvaluateArgs& a, std::ostream& out);

@@ -119,7 +119,11 @@ struct OperatingCondition {
   double inlet_pressure_pa = kAtmosphere_Pa;   // suction (LP)
   double case_pressure_pa = kAtmosphere_Pa;    // drain (bore)
   double speed_rad_per_s = 0;           // shaft speed, > 0
-  double temperature_k = 323.15;        // inlet/fluid temperature
+  double temperature_k = 323.15;        // inlet/fluid temperature (tooth spaces, grooves)
+  // Case (drain) fluid temperature, also the bulk temperature of the solids
+  // in the thermal model (egm/thermal.hpp); <= 0 = temperature_k.
+  double case_temperature_k = 0;
+  double case_temperature() const { return case_temperature_k > 0 ? case_temperature_k : temperature_k; }
 };
 
 }  // namespace egm

@@ -22,6 +22,7 @@
 #include "egm/film.hpp"
 #include "egm/fixed_gap.hpp"
 #include "egm/gap.hpp"
+#include "egm/thermal.hpp"
 
 namespace egm {
 
@@ -47,7 +48,21 @@ struct ModelOptions {
   double step_tolerance = 1e-4;         // force/moment residual / balance force
   double initial_gap_m = 5e-6;          // uniform start
   double h_min_m = 1e-8;                // states below this are rejected (the surfaces would overlap)
-  // Progress callback: fraction in [0, 1] and a short label; may be empty.
+  // Thermal coupling (egm/thermal.hpp, PHYSICS.md §10): each step of the
+  // period has its own film temperature field (on that step's grid), used by
+  // the film solve (viscosity, density per cell). It is updated from the
+  // energy equation once per march period, from that period's films (the seed:
+  // once per revolution), and before the march by a few quasi-static rounds
+  // (settle the bushing, solve the temperatures at every step, settle again).
+  // The periodic steady state also needs the temperature change between two
+  // periods below thermal_tolerance_k. Off (isothermal): every cell at the
+  // operating condition's temperature.
+  bool thermal = true;
+  ThermalOptions thermal_options;
+  double thermal_tolerance_k = 0.5;     // max change of a film cell's temperature between updates
+  int max_thermal_settling = 6;         // quasi-static rounds before the march
+  double thermal_relaxation = 0.5;      // of the once-per-period update (the coupling overshoots at high load otherwise), (0, 1]
+    // Progress callback: fraction in [0, 1] and a short label; may be empty.
   std::function<void(double, const std::string&)> on_progress;
   bool IsValid(std::string* error) const;
 };
@@ -67,6 +82,9 @@ struct StepRecord {
   double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;
   double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
   double contact_area_fraction = 0, cavitated_area_fraction = 0, net_flow_error = 0;
+  // thermal (0 when isothermal): from this step's film, both gears
+  double max_film_temperature_k = 0, mean_film_temperature_k = 0;
+  double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0;
 };
 
 struct Metrics {                        // over the last period; per interface unless "machine"
@@ -83,6 +101,15 @@ struct Metrics {                        // over the last period; per interface u
   double torque_ideal_nm = 0;           // dp V / (2 pi)
   double torque_gear_contact_nm = 0;    // ((1 - eta_g)/eta_g) T_driven, eta_g = 0.94, T_driven = T_ideal / 2
   double eta_hm = 0;                    // T_ideal / (T_ideal + lateral + gear contact); journal bearings not modelled
+  // Thermal (0 when isothermal), over the last period: film temperature max
+  // (over steps and cells) and mean (film-area weighted, period-averaged);
+  // heat per interface (W): generated (viscous + asperity friction), carried
+  // out by the flow, conducted into bushing and gears; the balance error
+  // |generated - convected - conducted| / generated of the period sums.
+  double max_film_temperature_k = 0, mean_film_temperature_k = 0;
+  double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0, heat_balance_error = 0;
+  double temperature_change_k = 0;      // last update: max change of a cell's temperature
+  int thermal_updates = 0;              // energy-equation rounds (settling + periods)
 };
 
 struct Result {
@@ -104,6 +131,8 @@ struct Result {
   // that bushing point): h, contact pressure, theta over the film passages
   // (NaN if never film); p over all passages (film, tooth spaces, grooves).
   std::array<std::vector<double>, 2> mean_h_m, mean_p_pa, mean_contact_pa, mean_theta;
+  std::array<std::vector<double>, 2> mean_temperature_k;  // film passages, thermal only (else empty)
+  double thermal_time_in_seconds = 0;   // energy-equation solves
 };
 
 Result evaluate(const Design& d, const OperatingCondition& op, const ModelOptions& o);

@@ -95,7 +95,19 @@ struct FilmProblem {
   // previous solve (cells < 1 start in the cavity).
   std::vector<double> initial_theta;
   Fluid fluid;
+  // Reference temperature (K): the Kirchhoff table is built at it, and it is
+  // every cell's temperature unless temperature_k_cell is set.
   double temperature_k = 323.15;
+  // Optional per-cell film temperature (K), e.g. from the energy equation
+  // (egm/thermal.hpp); empty = temperature_k everywhere. Density and viscosity
+  // follow it: rho(p, T_c), mu(p, T_c), and the Poiseuille conductance of cell
+  // c carries the factor g_c = (rho/mu)(p_atm, T_c) / (rho/mu)(p_atm, T_ref),
+  // so that the flux is -g_c k grad Psi_ref(p) with one Kirchhoff table at
+  // T_ref. Exact when rho/mu separates into f(p) g(T) (the oil and jet-fuel
+  // laws: Walther x Barus, rho_0(T)(1 + f(p))); for water the bulk modulus's
+  // weak temperature dependence makes it an approximation (< 0.1 % at 200 bar).
+  std::vector<double> temperature_k_cell;
+  double cell_temperature_k(int c) const { return temperature_k_cell.empty() ? temperature_k : temperature_k_cell[c]; }
   double sigma1_m = 0, sigma2_m = 0;              // RMS roughness of moving / still surface
 
   // A rectangle/annulus with every cell film and all edges walls; set what differs.
@@ -122,6 +134,19 @@ struct FilmSolution {
   // with h = base + sum_k h_k mode_k (rates held), by the discrete sensitivity
   // equation with the same factorisation.
   std::vector<std::vector<double>> gap_response_pa;
+  // Mass flow out of each film cell across its four sides (xi-, xi+, eta-,
+  // eta+), Poiseuille + Couette (the Couette part carries the upstream theta),
+  // 4 entries per cell, 0 at walls and for non-film cells. The discrete mass
+  // balance of cell c is sum of its four + its squeeze rate = 0 (to the
+  // solver tolerance): the fluxes the energy equation convects with.
+  std::vector<double> face_mass_flow_kg_per_s;
+  // Squeeze mass rate per film cell, rho theta phi_c dh/dt A (kg/s).
+  std::vector<double> cell_squeeze_mass_kg_per_s;
+  // Pressure-flow (Poiseuille) dissipation per film cell (W): for every face
+  // its pressure-driven volume flow times the pressure drop across it, half
+  // to each film cell of an interior face, all to the film cell at a patch.
+  // Sums to the Poiseuille part of the hydraulic power the gap dissipates.
+  std::vector<double> poiseuille_dissipation_w;
   double squeeze_mass_rate_kg_per_s = 0;          // sum over film of d(rho h_T)/dt dA
   double net_mass_error_kg_per_s = 0;             // sum of patch outflows + squeeze rate
   FilmSummary summary;

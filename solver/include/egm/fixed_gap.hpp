@@ -13,6 +13,7 @@
 #include "egm/film.hpp"
 #include "egm/gap.hpp"
 #include "egm/gear.hpp"
+#include "egm/thermal.hpp"
 
 namespace egm {
 
@@ -28,6 +29,15 @@ struct FixedGapOptions {
   int max_ehd_iterations = 40;          // relaxed fixed point h = h0 + u(p)
   double ehd_relaxation = 0.6;
   double ehd_tolerance_m = 1e-9;        // max change of u between iterations
+  // Thermal coupling (egm/thermal.hpp): film temperature from the energy
+  // equation, viscosity and density per cell follow it; a relaxed fixed point
+  // film <-> temperature around the (EHD) film solve. Off = isothermal at the
+  // operating condition's temperature.
+  bool thermal = false;
+  ThermalOptions thermal_options;
+  int max_thermal_iterations = 30;
+  double thermal_relaxation = 0.8;
+  double thermal_tolerance_k = 0.01;    // max change of a film cell's temperature between iterations
 };
 
 struct PatchFlow {
@@ -51,6 +61,7 @@ struct GearGapResult {
   Vec2 film_force_point_m;              // bushing frame
   double net_mass_error_kg_per_s = 0;
   ContactField contact;                 // asperity contact on the film cells (empty if off)
+  ThermalSolution thermal;              // film temperature and heat balance (empty if isothermal)
 };
 
 struct FixedGapResult {
@@ -70,6 +81,15 @@ struct FixedGapResult {
   int ehd_iterations = 0;               // 0 without deformation
   bool ehd_converged = true;
   double max_deformation_m = 0, min_deformation_m = 0;  // over the film cells
+  // Thermal (both gears; zero when isothermal):
+  bool thermal = false;
+  int thermal_iterations = 0;
+  bool thermal_converged = true;
+  double max_film_temperature_k = 0, mean_film_temperature_k = 0;  // mean: film-area weighted
+  double heat_generated_w = 0;          // viscous + contact friction heat
+  double heat_convected_w = 0;          // enthalpy carried out by the flow (incl. the squeeze term)
+  double heat_to_bushing_w = 0, heat_to_gears_w = 0;
+  double heat_balance_error = 0;        // |generated - convected - conducted| / generated
   int interfaces = 1;                   // machine totals = interface values x interfaces
   bool ok = false;
   std::string message;                  // why not ok

@@ -26,6 +26,8 @@ struct Fluid {
   double cavitation_pressure_pa = 0.3e5;  // absolute; an input of the design
   double constant_density_kg_per_m3 = 850;  // FluidKind::Constant only
   double constant_viscosity_pa_s = 0.026;   // FluidKind::Constant only
+  double constant_specific_heat_j_per_kgk = 2000;      // FluidKind::Constant only (energy equation)
+  double constant_thermal_conductivity_w_per_mk = 0.13;  // FluidKind::Constant only
 
   static Fluid constant(double rho_kg_per_m3, double mu_pa_s) {
     Fluid f;

@@ -30,7 +30,7 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
   const char* cav = o.film.cavitation == CavitationModel::MassConserving ? "jfo"
                     : o.film.cavitation == CavitationModel::SwiftStieber ? "swift-stieber" : "none";
   j["model"] = {{"mixed_lubrication", o.film.flow_factors}, {"contact", o.contact}, {"cavitation", cav},
-                {"deformation", o.deformation != nullptr}, {"thermal", false},
+                {"deformation", o.deformation != nullptr}, {"thermal", o.thermal},
                 {"grid_refine", o.grid.refine}, {"steps_per_period", o.steps_per_period}};
   j["status"] = to_string(r.status);
   j["message"] = r.message;
@@ -59,6 +59,17 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
               {"cavitated_area_percent", m.cavitated_area_percent},
               {"net_flow_error", finite_or_null(m.net_flow_error)},
               {"t_nd", m.t_nd}};
+  const double Tin_c = op.temperature_k - 273.15;
+  j["thermal"] = {{"on", o.thermal},
+                  {"max_film_temperature_c", o.thermal ? m.max_film_temperature_k - 273.15 : Tin_c},
+                  {"mean_film_temperature_c", o.thermal ? m.mean_film_temperature_k - 273.15 : Tin_c},
+                  {"heat_generated_w", m.heat_generated_w},
+                  {"heat_convected_w", m.heat_convected_w},
+                  {"heat_to_solids_w", m.heat_to_solids_w},
+                  {"heat_balance_error", m.heat_balance_error},
+                  {"temperature_change_k", m.temperature_change_k},
+                  {"updates", m.thermal_updates},
+                  {"thermal_time_s", r.thermal_time_in_seconds}};
   return j.dump(2);
 }
 
@@ -74,7 +85,8 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     if (!csv) throw std::runtime_error("cannot write '" + dir + "/history.csv'");
     csv << "period,shaft_angle_deg,h0_um,h1_um,h2_um,dh0_um_per_s,dh1_um_per_s,dh2_um_per_s,film_force_n,contact_force_n,"
            "face_force_n,balance_force_n,residual,iterations,h_min_um,h_avg_um,h_max_um,gni,drain_leakage_l_per_min,"
-           "leakage_power_w,shear_power_w,torque_nm,contact_area_percent,cavitated_area_percent\n";
+           "leakage_power_w,shear_power_w,torque_nm,contact_area_percent,cavitated_area_percent,"
+           "max_film_temperature_c,mean_film_temperature_c,heat_generated_w,heat_convected_w,heat_to_solids_w\n";
     for (const StepRecord& s : r.history)
       csv << s.period << ',' << s.phi_deg << ',' << s.h_m[0] * 1e6 << ',' << s.h_m[1] * 1e6 << ',' << s.h_m[2] * 1e6 << ','
           << s.dh_m_per_s[0] * 1e6 << ',' << s.dh_m_per_s[1] * 1e6 << ',' << s.dh_m_per_s[2] * 1e6 << ','
@@ -82,7 +94,9 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
           << s.residual << ',' << s.iterations << ',' << s.h_min_m * 1e6 << ',' << s.h_avg_m * 1e6 << ','
           << s.h_max_m * 1e6 << ',' << s.gni << ',' << s.drain_leakage_m3_per_s * 6e4 << ',' << s.leakage_power_w << ','
           << s.shear_power_w << ',' << s.torque_nm << ',' << 100 * s.contact_area_fraction << ','
-          << 100 * s.cavitated_area_fraction << '\n';
+          << 100 * s.cavitated_area_fraction << ',' << (o.thermal ? s.max_film_temperature_k - 273.15 : 0.0) << ','
+          << (o.thermal ? s.mean_film_temperature_k - 273.15 : 0.0) << ',' << s.heat_generated_w << ','
+          << s.heat_convected_w << ',' << s.heat_to_solids_w << '\n';
   }
   std::vector<const GapGrid*> grids;
   for (const GearGapResult& G : r.snapshot.gears)
@@ -119,7 +133,26 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     mth.per_gear.push_back(e);
     mpc.per_gear.push_back(f);
   }
-  write_gap_vtk(dir + "/fields.vtk", grids, {h, p, th, pc, mh, mp, mth, mpc});
+  std::vector<CellField> fields{h, p, th, pc, mh, mp, mth, mpc};
+  if (o.thermal && r.mean_temperature_k[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
+      r.mean_temperature_k[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
+    CellField tf{"temperature_c", {}}, mtf{"mean_temperature_c", {}};
+    for (int g = 0; g < 2; ++g) {
+      const GearGapResult& G = r.snapshot.gears[g];
+      std::vector<double> tc(G.problem.h_m.size(), nan), mt(G.problem.h_m.size(), nan);
+      for (std::size_t c = 0; c < tc.size(); ++c) {
+        mt[c] = r.mean_temperature_k[g][c] - 273.15;
+        if (G.problem.cell_patch[c] == kFilmCell && !G.thermal.temperature_k.empty()) tc[c] = G.thermal.temperature_k[c] - 273.15;
+      }
+      tf.per_gear.push_back(tc);
+      mtf.per_gear.push_back(mt);
+    }
+    fields.push_back(tf);
+    fields.push_back(mtf);
+    write_field_png(dir + "/temperature.png", d, pair, grids, tf, "film temperature", "T [C]", 1.0);
+    write_field_png(dir + "/mean_temperature.png", d, pair, grids, mtf, "period-averaged film temperature", "T [C]", 1.0);
+  }
+  write_gap_vtk(dir + "/fields.vtk", grids, fields);
   write_field_png(dir + "/h.png", d, pair, grids, h, "film thickness", "h [um]", 1.0);
   write_field_png(dir + "/p.png", d, pair, grids, p, "pressure (gauge)", "p [bar]", 1.0);
   write_field_png(dir + "/theta.png", d, pair, grids, th, "fluid fraction theta", "theta", 1.0);

@@ -41,6 +41,16 @@ void write_fixed_gap_outputs(const std::string& dir, const Design& d, const Oper
                     {"contact_area_percent", 100 * r.contact_area_fraction},
                     {"contact_friction_power_w", r.contact_friction_power_w},
                     {"total_force_n", r.film_force_n + r.contact_force_n}};
+  j["thermal"] = {{"on", r.thermal},
+                  {"converged", r.thermal_converged},
+                  {"iterations", r.thermal_iterations},
+                  {"max_film_temperature_c", r.thermal ? r.max_film_temperature_k - 273.15 : op.temperature_k - 273.15},
+                  {"mean_film_temperature_c", r.thermal ? r.mean_film_temperature_k - 273.15 : op.temperature_k - 273.15},
+                  {"heat_generated_w", r.heat_generated_w},
+                  {"heat_convected_w", r.heat_convected_w},
+                  {"heat_to_bushing_w", r.heat_to_bushing_w},
+                  {"heat_to_gears_w", r.heat_to_gears_w},
+                  {"heat_balance_error", r.heat_balance_error}};
   j["machine"] = {{"interfaces", r.interfaces},
                   {"drain_leakage_l_per_min", r.drain_leakage_m3_per_s * 6e4 * r.interfaces},
                   {"leakage_power_w", r.leakage_power_w * r.interfaces},
@@ -107,7 +117,19 @@ void write_fixed_gap_outputs(const std::string& dir, const Design& d, const Oper
     Hs.per_gear.push_back(hs);
     qr.per_gear.push_back(qv);
   }
-  write_gap_vtk(dir + "/fields.vtk", grids, {h, p, th, pc, tau, Hs, qr});
+  std::vector<CellField> fields{h, p, th, pc, tau, Hs, qr};
+  if (r.thermal) {
+    CellField tf{"temperature_c", {}};
+    for (const GearGapResult& G : r.gears) {
+      std::vector<double> tc(G.problem.h_m.size(), std::numeric_limits<double>::quiet_NaN());
+      for (std::size_t c = 0; c < tc.size(); ++c)
+        if (G.problem.cell_patch[c] == kFilmCell && !G.thermal.temperature_k.empty()) tc[c] = G.thermal.temperature_k[c] - 273.15;
+      tf.per_gear.push_back(tc);
+    }
+    fields.push_back(tf);
+    write_field_png(dir + "/temperature.png", d, pair, grids, tf, "film temperature", "T [C]", 1.0);
+  }
+  write_gap_vtk(dir + "/fields.vtk", grids, fields);
   write_field_png(dir + "/shear.png", d, pair, grids, tau, "shear stress on the gear face", "tau [kPa]", 1.0);
   write_field_png(dir + "/radial_flux.png", d, pair, grids, qr, "radial pressure flux (smooth-film estimate)", "q_r [um^2/s]", 1.0);
   if (sigma > 0) write_field_png(dir + "/film_parameter.png", d, pair, grids, Hs, "film parameter H = h/sigma", "H", 1.0);

@@ -1,0 +1,265 @@
+// Film energy equation: see egm/thermal.hpp for the equation, the boundary
+// conditions and the discrete energy balance.
+#include "egm/thermal.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Sparse>
+#include <Eigen/UmfPackSupport>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "egm/flow_factors.hpp"
+
+namespace egm {
+
+// Thermal properties, held constant (their change over 20-150 C is ~10-20 %,
+// below the uncertainty of the lumped solid law):
+//  ISO VG46 mineral oil: c_p 1900 J/(kg K), k 0.13 W/(m K) (typical mineral
+//    oil values near 50 C, e.g. Incropera Table A.8 engine oil 1.9-2.0 kJ/kg K, 0.14 W/m K);
+//  water: 4180, 0.64 (IAPWS near 50 C);
+//  Jet A: 2010, 0.115 (CRC jet fuel handbook, ~40 C).
+double fluid_specific_heat_j_per_kgk(const Fluid& f) {
+  switch (f.kind) {
+    case FluidKind::IsoVG46: return 1900.0;
+    case FluidKind::Water: return 4180.0;
+    case FluidKind::JetA: return 2010.0;
+    case FluidKind::Constant: return f.constant_specific_heat_j_per_kgk;
+  }
+  return 2000.0;
+}
+
+double fluid_thermal_conductivity_w_per_mk(const Fluid& f) {
+  switch (f.kind) {
+    case FluidKind::IsoVG46: return 0.13;
+    case FluidKind::Water: return 0.64;
+    case FluidKind::JetA: return 0.115;
+    case FluidKind::Constant: return f.constant_thermal_conductivity_w_per_mk;
+  }
+  return 0.13;
+}
+
+bool ThermalOptions::IsValid(std::string* e) const {
+  auto bad = [&](const char* m) { if (e) *e = m; return false; };
+  if (!std::isnan(bushing_conduction_length_m) && !(bushing_conduction_length_m > 0))
+    return bad("bushing_conduction_length_m must be > 0 (or NaN for the bushing thickness)");
+  if (!std::isnan(gear_conduction_length_m) && !(gear_conduction_length_m > 0))
+    return bad("gear_conduction_length_m must be > 0 (or NaN for the module)");
+  return true;
+}
+
+ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ThermalSolution T;
+  std::string err;
+  if (!o.IsValid(&err)) { T.message = "options: " + err; return T; }
+  if (!tp.film || !tp.solution || !tp.film->grid) { T.message = "no film problem or solution"; return T; }
+  const FilmProblem& pr = *tp.film;
+  const FilmSolution& S = *tp.solution;
+  const StructuredGrid& G = *pr.grid;
+  const int n = G.cells(), nx = G.n_xi(), ny = G.n_eta;
+  if (S.face_mass_flow_kg_per_s.size() != 4 * static_cast<std::size_t>(n) || S.mu_pa_s.size() != static_cast<std::size_t>(n) ||
+      S.poiseuille_dissipation_w.size() != static_cast<std::size_t>(n)) {
+    T.message = "film solution has no face fluxes (solve failed?)";
+    return T;
+  }
+  if (tp.patch_temperature_k.size() != pr.patch_pressure_pa.size()) {
+    T.message = "patch_temperature_k needs one entry per patch (" + std::to_string(pr.patch_pressure_pa.size()) + ")";
+    return T;
+  }
+  if (!tp.contact_heat_w_per_m2.empty() && tp.contact_heat_w_per_m2.size() != static_cast<std::size_t>(n)) {
+    T.message = "contact_heat_w_per_m2 has the wrong size";
+    return T;
+  }
+  const double cp = fluid_specific_heat_j_per_kgk(pr.fluid);
+  const double kf = fluid_thermal_conductivity_w_per_mk(pr.fluid);
+  const double sigma = tp.flow_factors ? std::hypot(pr.sigma1_m, pr.sigma2_m) : 0.0;
+  const double ratio = tp.flow_factors ? flow::roughness_ratio(pr.sigma1_m, pr.sigma2_m) : 0.0;
+  const double floor = std::max(tp.h_floor_m, tp.h_floor_sigma_fraction * sigma);
+  auto hcell = [&](int c) { return std::max(pr.h_m[c], floor); };
+
+  std::vector<int> unk(n, -1), cell_of;
+  for (int c = 0; c < n; ++c)
+    if (pr.cell_patch[c] == kFilmCell) { unk[c] = static_cast<int>(cell_of.size()); cell_of.push_back(c); }
+  const int nu = static_cast<int>(cell_of.size());
+  T.temperature_k.assign(n, std::numeric_limits<double>::quiet_NaN());
+  for (int c = 0; c < n; ++c)
+    if (pr.cell_patch[c] >= 0) T.temperature_k[c] = tp.patch_temperature_k[pr.cell_patch[c]];
+  T.bushing_heat_flux_w_per_m2.assign(n, 0.0);
+  T.gear_heat_flux_w_per_m2.assign(n, 0.0);
+  if (nu == 0) { T.status = SolveStatus::Converged; T.message = "no film cells"; return T; }
+
+  // Neighbour across side s of cell c (-1: domain edge) and the edge's label.
+  auto neighbour = [&](int c, int s, int* edge_label) {
+    const int i = c % nx, j = c / nx;
+    *edge_label = kWallCell;
+    switch (s) {
+      case 0: if (i > 0) return c - 1; *edge_label = pr.edge_xi_lo[j]; return -1;
+      case 1: if (i < nx - 1) return c + 1; *edge_label = pr.edge_xi_hi[j]; return -1;
+      case 2: if (j > 0) return c - nx; if (G.periodic_eta) return c + (ny - 1) * nx; *edge_label = pr.edge_eta_lo[i]; return -1;
+      default: if (j < ny - 1) return c + nx; if (G.periodic_eta) return c - (ny - 1) * nx; *edge_label = pr.edge_eta_hi[i]; return -1;
+    }
+  };
+
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(7 * static_cast<std::size_t>(nu));
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(nu), diag = Eigen::VectorXd::Zero(nu);
+  std::vector<double> gb(n, 0.0), gg(n, 0.0), area(n, 0.0);  // wall conductances (W/K) per cell
+  for (int u = 0; u < nu; ++u) {
+    const int c = cell_of[u];
+    const int i = c % nx;
+    const double A = pr.film_area(c);
+    area[c] = A;
+    const double h = hcell(c);
+    // sources: Couette shear dissipation, pressure-flow dissipation, contact friction heat
+    const double H = sigma > 0 ? h / sigma : std::numeric_limits<double>::infinity();
+    const double ff = tp.flow_factors ? flow::phi_f(H) - ratio * flow::Phi_fs(H) : 1.0;
+    const double ux = pr.u_xi_m_per_s.empty() ? 0.0 : pr.u_xi_m_per_s[c];
+    const double ue = pr.u_eta_m_per_s.empty() ? 0.0 : pr.u_eta_m_per_s[c];
+    const double qc = S.mu_pa_s[c] * ff * (ux * ux + ue * ue) / h * A;
+    const double qp = S.poiseuille_dissipation_w[c];
+    const double qa = tp.contact_heat_w_per_m2.empty() ? 0.0 : tp.contact_heat_w_per_m2[c] * A;
+    T.couette_heat_w += qc;
+    T.poiseuille_heat_w += qp;
+    T.contact_heat_w += qa;
+    b[u] += qc + qp + qa;
+    // sinks: the two walls, film-to-wall 6 k_f / h in series with the solid's k_w / L_w
+    auto wall = [&](double Cw) { return Cw > 0 ? A / (h / (6 * kf) + 1 / Cw) : 0.0; };
+    gb[c] = wall(tp.bushing_conductance_w_per_m2k);
+    gg[c] = wall(tp.gear_conductance_w_per_m2k);
+    diag[u] += gb[c] + gg[c];
+    b[u] += gb[c] * tp.bushing_temperature_k + gg[c] * tp.gear_temperature_k;
+    // convection (upwind, inflow faces) and conduction (film neighbours)
+    for (int s = 0; s < 4; ++s) {
+      const double m = S.face_mass_flow_kg_per_s[4 * static_cast<std::size_t>(c) + s];
+      int edge = kWallCell;
+      const int N = neighbour(c, s, &edge);
+      const bool film_nb = N >= 0 && pr.cell_patch[N] == kFilmCell;
+      if (film_nb) {
+        if (m < 0) { diag[u] += -cp * m; trip.emplace_back(u, unk[N], cp * m); }
+        if (o.inplane_conduction) {
+          double L, dist;
+          if (s < 2) {
+            const int in = N % nx;
+            L = G.xi_face_length(s == 0 ? i : i + 1);
+            dist = 0.5 * (G.d_xi(i) + G.d_xi(in));
+          } else {
+            L = G.eta_face_length(i);
+            dist = G.eta_spacing(i);
+          }
+          const double kap = kf * 0.5 * (h + hcell(N)) * L / dist;
+          diag[u] += kap;
+          trip.emplace_back(u, unk[N], -kap);
+        }
+      } else if (m < 0) {  // inflow from a patch at its temperature
+        const int label = N >= 0 ? pr.cell_patch[N] : edge;
+        const double Tin = label >= 0 ? tp.patch_temperature_k[label] : tp.reference_temperature_k;
+        diag[u] += -cp * m;
+        b[u] += -cp * m * Tin;
+      }
+    }
+  }
+  for (int u = 0; u < nu; ++u) trip.emplace_back(u, u, diag[u]);
+  Eigen::SparseMatrix<double, Eigen::RowMajor> K(nu, nu);
+  K.setFromTriplets(trip.begin(), trip.end());
+  // The matrix is an M-matrix, strongly diagonally dominant where the walls
+  // conduct: BiCGSTAB with a Jacobi preconditioner converges in a few tens of iterations
+  // (to a residual far below the energy-balance tolerance); UMFPACK when
+  // it does not (adiabatic or nearly adiabatic walls).
+  Eigen::VectorXd x;
+  bool solved = false;
+  {
+    Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::DiagonalPreconditioner<double>> it;
+    it.setTolerance(o.iterative_tolerance);
+    it.setMaxIterations(200);
+    it.compute(K);
+    if (it.info() == Eigen::Success) {
+      x = it.solve(b);
+      solved = it.info() == Eigen::Success && x.allFinite();
+    }
+  }
+  if (!solved) {
+    Eigen::SparseMatrix<double> Kc = K;
+    Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
+    lu.compute(Kc);
+    if (lu.info() != Eigen::Success) {
+      T.status = SolveStatus::LinearSolverFailed;
+      T.message = "UMFPACK factorization of the energy equation failed (a film cell with no flow and adiabatic walls?)";
+      return T;
+    }
+    x = lu.solve(b);
+    if (lu.info() != Eigen::Success || !x.allFinite()) {
+      T.status = SolveStatus::LinearSolverFailed;
+      T.message = "energy equation solve failed";
+      return T;
+    }
+  }
+  // Temperatures, wall fluxes and the energy balance.
+  double asum = 0, tsum = 0;
+  T.max_temperature_k = -std::numeric_limits<double>::infinity();
+  for (int u = 0; u < nu; ++u) {
+    const int c = cell_of[u];
+    const double Tc = x[u];
+    T.temperature_k[c] = Tc;
+    T.max_temperature_k = std::max(T.max_temperature_k, Tc);
+    asum += area[c];
+    tsum += area[c] * Tc;
+    const double qb = gb[c] * (Tc - tp.bushing_temperature_k), qg = gg[c] * (Tc - tp.gear_temperature_k);
+    T.bushing_heat_w += qb;
+    T.gear_heat_w += qg;
+    T.bushing_heat_flux_w_per_m2[c] = qb / area[c];
+    T.gear_heat_flux_w_per_m2[c] = qg / area[c];
+  }
+  T.mean_temperature_k = tsum / asum;
+  const double Tref = tp.reference_temperature_k;
+  for (int u = 0; u < nu; ++u) {
+    const int c = cell_of[u];
+    double net_out = 0;
+    for (int s = 0; s < 4; ++s) {
+      const double m = S.face_mass_flow_kg_per_s[4 * static_cast<std::size_t>(c) + s];
+      net_out += m;
+      int edge = kWallCell;
+      const int N = neighbour(c, s, &edge);
+      if (N >= 0 && pr.cell_patch[N] == kFilmCell) continue;
+      const int label = N >= 0 ? pr.cell_patch[N] : edge;
+      const double Tin = label >= 0 ? tp.patch_temperature_k[label] : Tref;
+      T.enthalpy_outflow_w += cp * m * ((m > 0 ? T.temperature_k[c] : Tin) - Tref);
+    }
+    T.squeeze_enthalpy_w += cp * (-net_out) * (T.temperature_k[c] - Tref);
+  }
+  T.viscous_heat_w = T.couette_heat_w + T.poiseuille_heat_w;
+  const double gen = T.generated_w();
+  const double out = T.enthalpy_outflow_w + T.squeeze_enthalpy_w + T.bushing_heat_w + T.gear_heat_w;
+  T.balance_error = gen > 0 ? std::abs(gen - out) / gen : std::abs(out);
+  T.status = SolveStatus::Converged;
+  T.wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return T;
+}
+
+ThermalProblem make_gap_thermal_problem(const Design& d, const OperatingCondition& op, const FilmProblem& pr,
+                                        const FilmSolution& sol, const FilmOptions& fo,
+                                        const std::vector<double>* contact_heat, const ThermalOptions& o) {
+  ThermalProblem tp;
+  tp.film = &pr;
+  tp.solution = &sol;
+  tp.flow_factors = fo.flow_factors;
+  tp.h_floor_m = fo.h_floor_m;
+  tp.h_floor_sigma_fraction = fo.h_floor_sigma_fraction;
+  if (contact_heat) tp.contact_heat_w_per_m2 = *contact_heat;
+  const double Tcase = op.case_temperature();
+  tp.patch_temperature_k.assign(pr.patch_pressure_pa.size(), op.temperature_k);
+  if (!tp.patch_temperature_k.empty()) tp.patch_temperature_k[0] = Tcase;  // GapGrid::kDrain
+  tp.bushing_temperature_k = tp.gear_temperature_k = Tcase;
+  tp.reference_temperature_k = op.temperature_k;
+  const double Lb = std::isnan(o.bushing_conduction_length_m) ? d.bushing.thickness_m : o.bushing_conduction_length_m;
+  const double Lg = std::isnan(o.gear_conduction_length_m) ? d.gears.module_m : o.gear_conduction_length_m;
+  const double kb = d.bushing.materials.empty() ? 0.0 : d.bushing.materials.back().material.thermal_conductivity_w_per_mk;
+  const double kg = d.gears.material.thermal_conductivity_w_per_mk;
+  tp.bushing_conductance_w_per_m2k = Lb > 0 ? kb / Lb : 0.0;
+  tp.gear_conductance_w_per_m2k = Lg > 0 ? kg / Lg : 0.0;
+  return tp;
+}
+
+}  // namespace egm
