@@ -7,7 +7,9 @@
 
 #include "egm/input_error.hpp"
 #include "egmopt/commands.hpp"
+#include "egmopt/study.hpp"
 #include "egmopt/sweep.hpp"
+
 
 int main(int argc, char** argv) {
   CLI::App app{"egmopt - lateral lubricating interface of external gear machines: evaluate and optimize"};
@@ -35,6 +37,7 @@ int main(int argc, char** argv) {
   e->add_option("--steps-per-period", ev.steps_per_period, "march steps per tooth pitch (must divide 32 x 2^refine)")->default_val(16);
   e->add_option("--max-periods", ev.max_periods, "period-map iterations before giving up")->default_val(10);
   e->add_flag("--quiet", ev.quiet, "no progress bar");
+  e->add_flag("--isothermal", ev.isothermal, "switch the thermal model off (film at the inlet temperature); thermal is on by default");
   e->add_option("--linear-solver", ev.linear_solver, "cholmod | umfpack | cg")->default_val("cholmod");
   e->add_option("--cavitation", ev.cavitation, "jfo (mass-conserving) | swift-stieber | none")->default_val("jfo");
 
@@ -43,6 +46,15 @@ int main(int argc, char** argv) {
   w->add_option("study", sw.study, "study file (TOML), e.g. studies/case1a_load_support.toml")->required();
   w->add_flag("--quiet", sw.quiet, "no progress display");
   w->add_option("--threads", sw.threads, "worker threads (0 = all cores)")->default_val(0);
+
+  egmopt::OptimizeArgs op;
+  auto* o = app.add_subcommand("optimize", "Run an optimization study (design variables, objectives, algorithm) and export its Pareto front");
+  o->add_option("study", op.study, "study file (TOML), e.g. studies/case3_water_balance.toml")->required();
+  o->add_flag("--resume", op.resume, "continue a stopped study from its evaluation log (nothing finished is re-run)");
+  o->add_flag("--restart", op.restart, "start the study over (the earlier log is kept, renamed)");
+  o->add_option("--threads", op.threads, "worker threads (0 = all cores)")->default_val(0);
+  o->add_option("--max-evaluations", op.max_evaluations, "override the study's budget of distinct designs")->default_val(0);
+  o->add_flag("--quiet", op.quiet, "no progress bar");
 
   try {
     app.parse(argc, argv);
@@ -54,6 +66,7 @@ int main(int argc, char** argv) {
     if (*g) return egmopt::run_geometry(geo, std::cout);
     if (*e) return egmopt::run_evaluate(ev, std::cout);
     if (*w) return egmopt::run_sweep(sw, std::cout);
+    if (*o) return egmopt::run_optimize(op, std::cout);
   } catch (const egm::InputError& err) {
     std::cerr << "egmopt: error: " << err.what() << '\n';
     return 2;

@@ -781,8 +781,8 @@ bool write_line_plot(const std::string& path, const std::vector<Series>& series,
       }
       const double px = X(tx(se.x[i])), py = Y(ty(se.y[i]));
       drawn.push_back({px, py});
-      if (have_prev) cv.line_px(px0, py0, px, py, colors[si], lw);
-      else cv.line_px(px, py, px, py, colors[si], lw);
+      if (have_prev && se.lines) cv.line_px(px0, py0, px, py, colors[si], lw);
+      else if (se.lines || !se.markers) cv.line_px(px, py, px, py, colors[si], lw);
       px0 = px;
       py0 = py;
       have_prev = true;

@@ -71,6 +71,7 @@ struct Series {
   std::vector<double> x, y;
   Rgb color{31, 119, 180};
   bool markers = true;
+  bool lines = true;   // false: a scatter of markers
 };
 struct PlotOptions {
   std::string title, xlabel, ylabel;
