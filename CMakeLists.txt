@@ -13,6 +13,7 @@ option(EGM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(EgmDependencies)   # every find_package, each naming its Debian package
+include(EgmQuality)        # warnings, EGM_WERROR, EGM_SANITIZE, EGM_FUZZ
 
 add_subdirectory(solver)
 add_subdirectory(optimizer)
@@ -22,4 +23,10 @@ if(EGM_BUILD_TESTS)
 endif()
 if(EGM_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(EGM_FUZZ)
+  # Coverage feedback for the fuzzer from the readers and everything they call.
+  target_compile_options(egm_solver PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(egm_optimizer PRIVATE -fsanitize=fuzzer-no-link)
+  add_subdirectory(fuzz)
 endif()

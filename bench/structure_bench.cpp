@@ -157,7 +157,7 @@ void BM_DefaultPanelAccuracy(benchmark::State& st) {
   auto back = [&](egm::Vec2 x) { return x.y < 0 ? p_back : 0.0; };
   double err_node = 0, rms = 0, umax = 0, err_panel = 0;
   for (auto _ : st) {
-    Eigen::VectorXd f = egm::fe::pressure_load(pm.mesh, false, [&](egm::Vec2 x) { return L.face(x); }, 4, 4) +
+    Eigen::VectorXd f = egm::fe::pressure_load(pm.mesh, false, [&](egm::Vec2 q) { return L.face(q); }, 4, 4) +
                         egm::fe::pressure_load(pm.mesh, true, back, 4, 4);
     Eigen::MatrixXd x = pm.restrict_to_free(f);
     ch.solve(x);
@@ -184,7 +184,7 @@ void BM_DefaultPanelAccuracy(benchmark::State& st) {
       for (int i = 0; i < g.panels(); ++i) force[i] /= g.area_m2[i];
       return force;
     };
-    const Eigen::VectorXd pf = panel_average(b.face, pm.face_cell_panel, [&](egm::Vec2 x) { return L.face(x); });
+    const Eigen::VectorXd pf = panel_average(b.face, pm.face_cell_panel, [&](egm::Vec2 q) { return L.face(q); });
     const Eigen::VectorXd pb = panel_average(b.back, pm.back_cell_panel, back);
     const Eigen::VectorXd u = b.K_face * pf + b.K_back * pb;
     err_panel = (u - pm.face_panel_average(x.col(0))).cwiseAbs().maxCoeff();

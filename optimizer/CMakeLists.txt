@@ -5,8 +5,9 @@ target_include_directories(egm_optimizer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(egm_optimizer PUBLIC egm_solver
   PRIVATE TBB::tbb NLopt::nlopt PkgConfig::IPOPT tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
-target_compile_options(egm_optimizer PRIVATE -Wall -Wextra)
+egm_warnings(egm_optimizer)
 
 add_executable(egmopt app/main.cpp)
 target_link_libraries(egmopt PRIVATE egm_optimizer egm_solver CLI11::CLI11 nlohmann_json::nlohmann_json)
+egm_warnings(egmopt)
 set_target_properties(egmopt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,25 +1,11 @@
 #!/usr/bin/env bash
 # Installs egmopt's Debian 12 packages (only if one is missing), then configures
 # and builds a Release build in ./build. Safe to run again: quick when done.
+# EGM_WERROR=ON (set by .ci/run) makes warnings in our own code errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(cmake g++ make pkg-config
-  libeigen3-dev libsuitesparse-dev libnlopt-dev libnlopt-cxx-dev coinor-libipopt-dev
-  libtbb-dev libcli11-dev libgtest-dev libbenchmark-dev
-  libtomlplusplus-dev nlohmann-json3-dev libpng-dev libboost-dev)
+bash scripts/install_packages.sh
 
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}"
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
-
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DEGM_WERROR="${EGM_WERROR:-OFF}" >/dev/null
 cmake --build build -j"$(nproc)"

@@ -8,4 +8,4 @@ target_link_libraries(egm_solver
   PUBLIC tomlplusplus::tomlplusplus
   PRIVATE egm_suitesparse TBB::tbb nlohmann_json::nlohmann_json
           PNG::PNG Boost::headers)
-target_compile_options(egm_solver PRIVATE -Wall -Wextra)
+egm_warnings(egm_solver)

@@ -1,14 +1,24 @@
 # One executable per *_test.cpp, registered with ctest through egm_add_test.
 include(GoogleTest)
+# Executables whose tests are whole studies through the command line and take
+# minutes under ASan + UBSan (optimize_cli_test: 5 and 10 min there, against
+# 10-30 s in Release): labelled "sanitizer_slow", which scripts/quality.sh
+# leaves out; the Release suite still runs them.
+set(EGM_SANITIZER_SLOW_TESTS optimize_cli_test)
 function(egm_add_test src)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE egm_optimizer egm_solver GTest::gtest_main
                         nlohmann_json::nlohmann_json)
+  egm_warnings(${name})
   add_dependencies(${name} egmopt)  # CLI end-to-end tests run the binary
   target_compile_definitions(${name} PRIVATE
     EGM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EGM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(name IN_LIST EGM_SANITIZER_SLOW_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS sanitizer_slow)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 file(GLOB EGM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(t ${EGM_TESTS})

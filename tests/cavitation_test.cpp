@@ -492,8 +492,8 @@ TEST(CavitationTwoSlope, ExactSolutionIsConsistent) {
   // full-film pressures at or above p_cav (sampled every L/2000), a peak above ambient
   for (int k = 0; k <= 2000; ++k) {
     const double x = T.L * k / 2000;
-    if (x <= e.x_c) EXPECT_GE(T.p_a + T.dp(0, x, e.q), T.p_cav - 1e-9 * T.p_a) << "x=" << x;
-    if (x >= e.x_r) EXPECT_GE(T.p_cav + T.dp(e.x_r, x, e.q), T.p_cav - 1e-9 * T.p_a) << "x=" << x;
+    if (x <= e.x_c) { EXPECT_GE(T.p_a + T.dp(0, x, e.q), T.p_cav - 1e-9 * T.p_a) << "x=" << x; }
+    if (x >= e.x_r) { EXPECT_GE(T.p_cav + T.dp(e.x_r, x, e.q), T.p_cav - 1e-9 * T.p_a) << "x=" << x; }
   }
   EXPECT_GT(e.p_peak, T.p_a);
   // reformation: the pressure rises out of the cavity (the liquid arrives at theta < 1 and is compressed into a full film)

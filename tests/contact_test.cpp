@@ -398,6 +398,10 @@ TEST(TableLaw, BadFilesNameTheFileAndTheLine) {
   msg = table_error("area_above_one.csv", "h_over_sigma,p_over_Estar,area_fraction\n0,1e-3,1.5\n2,0,0\n", &path);
   EXPECT_EQ(msg.rfind(path + ":2: expected area_fraction in [0, 1]", 0), 0u) << msg;
 
+  // Found by fuzz/contact_table_fuzz: E* x 1e308 was an infinite contact pressure.
+  msg = table_error("huge_pressure.csv", "h_over_sigma,p_over_Estar,area_fraction\n0,1e308,0.1\n2,0,0\n", &path);
+  EXPECT_EQ(msg.rfind(path + ":2: expected p_over_Estar in [0, 1]", 0), 0u) << msg;
+
   msg = table_error("one_row.csv", "h_over_sigma,p_over_Estar,area_fraction\n0,1e-3,0.1\n", &path);
   EXPECT_EQ(msg.rfind(path + ":2: expected at least 2 data rows", 0), 0u) << msg;
 

@@ -196,3 +196,20 @@ TEST(DesignIo, CommandLineExitsTwoAndRunsNothing) {
   EXPECT_NE(read(err.string()).find("unknown key 'sped_rpm'"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
 }
+
+// A newline echoed from the input (here inside a quoted string) is escaped:
+// the error stays one line (the fuzz targets in fuzz/ check every message).
+TEST(DesignIo, ControlCharactersInValuesKeepTheErrorOneLine) {
+  const auto p = variant("newline", "rotation = \"ccw\"", "rotation = \"c\\ncw\"");
+  const std::string e = error_of(p);
+  EXPECT_NE(e.find("gears.rotation"), std::string::npos) << e;
+  EXPECT_NE(e.find("c\\ncw"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
+
+// A reader never allocates without bound: an endless "file" is an error, not
+// an out-of-memory.
+TEST(DesignIo, EndlessFileIsAnInputError) {
+  const std::string e = error_of("/dev/zero");
+  EXPECT_NE(e.find("/dev/zero: design file larger than 16 MiB"), std::string::npos) << e;
+}

@@ -671,7 +671,7 @@ TEST(FilmVerificationConsistency, AverageFlowTendsToFullFilm) {
     ASSERT_TRUE(rough.summary.ok());
     const double diff = max_abs_diff(rough.p_pa, full.p_pa) / scale;
     std::printf("[sigma -> 0] H_min = %g: max |dp|/p %.2e\n", H_min, diff);
-    if (H_min == 3.0) EXPECT_GT(diff, 1e-2);
+    if (H_min == 3.0) { EXPECT_GT(diff, 1e-2); }
     EXPECT_LT(diff, previous);
     previous = diff;
   }

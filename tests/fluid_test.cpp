@@ -178,6 +178,6 @@ TEST_P(AllFluids, ClippedBelowVacuum) {
 
 INSTANTIATE_TEST_SUITE_P(Fluids, AllFluids,
                          ::testing::Values(FluidKind::IsoVG46, FluidKind::Water, FluidKind::JetA),
-                         [](const auto& info) { return egm::fluid_kind_name(info.param); });
+                         [](const auto& p) { return egm::fluid_kind_name(p.param); });
 
 }  // namespace

@@ -218,11 +218,12 @@ TEST(GapGrid, ToothSpacePressureRamp) {
     const double psi = pair.travel_angle(0, 0.0, theta);
     const double p = tooth_space_pressure(d, pair, 0, 0.0, k, 0, op);
     const auto& m = d.tooth_space_pressure;
-    if (psi > m.mesh_half_angle_rad && psi < m.seal_start_rad) EXPECT_DOUBLE_EQ(p, op.inlet_pressure_pa);
-    if (psi > m.seal_end_rad && psi < 2 * kPi - m.mesh_half_angle_rad) EXPECT_DOUBLE_EQ(p, op.outlet_pressure_pa);
-    if (psi > m.seal_start_rad && psi < m.seal_end_rad)
+    if (psi > m.mesh_half_angle_rad && psi < m.seal_start_rad) { EXPECT_DOUBLE_EQ(p, op.inlet_pressure_pa); }
+    if (psi > m.seal_end_rad && psi < 2 * kPi - m.mesh_half_angle_rad) { EXPECT_DOUBLE_EQ(p, op.outlet_pressure_pa); }
+    if (psi > m.seal_start_rad && psi < m.seal_end_rad) {
       EXPECT_NEAR(p, op.inlet_pressure_pa + (op.outlet_pressure_pa - op.inlet_pressure_pa) *
                                                 (psi - m.seal_start_rad) / (m.seal_end_rad - m.seal_start_rad), 1e-6);
+    }
   }
   // In the mesh a space open to the HP groove takes the outlet pressure.
   EXPECT_DOUBLE_EQ(tooth_space_pressure(d, pair, 0, 0.0, 0, 1, op), op.outlet_pressure_pa);

@@ -18,6 +18,7 @@
 #include "egm/evaluate.hpp"
 #include "egm/image.hpp"
 #include "egm/input_error.hpp"
+#include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
 
 namespace egmopt {
@@ -63,7 +64,11 @@ Aggregate read_aggregate(const egm::TomlReader& t, const std::vector<NamedCondit
 }  // namespace
 
 OptimizationStudy read_optimization_study(const std::string& path) {
-  const toml::table root = egm::parse_toml_file(path);
+  return read_optimization_study_text(egm::read_text_file(path, "study file"), path);
+}
+
+OptimizationStudy read_optimization_study_text(const std::string& text, const std::string& path) {
+  const toml::table root = egm::parse_toml_text(text, path);
   const egm::TomlReader r(root, path, "");
   OptimizationStudy s;
   s.path = path;

@@ -20,6 +20,7 @@
 #include "egm/evaluate.hpp"
 #include "egm/fixed_gap.hpp"
 #include "egm/image.hpp"
+#include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
 
 namespace egmopt {
@@ -27,25 +28,14 @@ namespace egmopt {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
+SweepStudy read_sweep_study(const std::string& path) {
+  return read_sweep_study_text(egm::read_text_file(path, "study file"), path);
+}
 
-struct LoadSupportStudy {
-  std::string kind;
-  std::string name, design_path, out_dir;
-  // kind "operating_points": full evaluations over pressures x speeds x models
-  std::vector<double> pressures_bar, speeds_rpm;
-  std::vector<std::string> models;  // "mixed", "full_film"
-  std::string cavitation = "jfo";
-  egm::OperatingCondition op;
-  double gap_min_m = 0, gap_max_m = 0, angle_rad = 0;
-  int points = 0;
-  std::vector<double> rq_m;
-};
-
-LoadSupportStudy read_study(const std::string& path) {
-  const toml::table root = egm::parse_toml_file(path);
+SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& path) {
+  const toml::table root = egm::parse_toml_text(toml_text, path);
   const egm::TomlReader r(root, path, "");
-  LoadSupportStudy s;
+  SweepStudy s;
   const fs::path base = fs::path(path).parent_path();
   {
     const egm::TomlReader t = r.table("study");
@@ -99,6 +89,8 @@ LoadSupportStudy read_study(const std::string& path) {
   r.finish();
   return s;
 }
+
+namespace {
 
 std::string key_of(double rq, double h) {
   char b[64];
@@ -167,10 +159,10 @@ std::map<std::string, json> run_logged_points(const std::string& out_dir, const 
 }
 }  // namespace
 
-int run_operating_points(const LoadSupportStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out);
+int run_operating_points(const SweepStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out);
 
 int run_sweep(const SweepArgs& a, std::ostream& out) {
-  const LoadSupportStudy st = read_study(a.study);
+  const SweepStudy st = read_sweep_study(a.study);
   const egm::Design base = egm::load_design(st.design_path);
   if (st.kind == "operating_points") return run_operating_points(st, base, a, out);
   struct Point { double rq, h; };
@@ -259,7 +251,7 @@ int run_sweep(const SweepArgs& a, std::ostream& out) {
   return failed ? 1 : 0;
 }
 
-int run_operating_points(const LoadSupportStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out) {
+int run_operating_points(const SweepStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out) {
   struct Point { std::string model; double rpm, bar; };
   std::vector<Point> pts;
   for (const std::string& m : st.models)

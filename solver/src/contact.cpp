@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "egm/input_error.hpp"
+#include "egm/text_input.hpp"
 
 namespace egm {
 namespace {
@@ -309,13 +310,14 @@ class ElasticPlasticLaw : public ContactLaw {
 // ---------------------------------------------------------------------------
 // Tabulated law: CSV with a header naming h_over_sigma, p_over_Estar and
 // area_fraction (any order, extra columns ignored), rows with h_over_sigma
-// strictly increasing. Linear interpolation; below the first row the first
-// row holds, above the last the last (which should be ~0). '#' lines and
-// blank lines are skipped.
+// strictly increasing, p_over_Estar in [0, 1], area_fraction in [0, 1].
+// Linear interpolation; below the first row the first row holds, above the
+// last the last (which should be ~0). '#' lines and blank lines are skipped.
 class TableLaw : public ContactLaw {
  public:
-  explicit TableLaw(const ContactParams& p) : sigma_(p.sigma_m), estar_(p.composite_modulus_pa), path_(p.table_path) {
-    read();
+  TableLaw(const ContactParams& p, std::string_view csv)
+      : sigma_(p.sigma_m), estar_(p.composite_modulus_pa), path_(p.table_path) {
+    read(csv);
   }
 
   ContactState at(double h_m) const override {
@@ -364,9 +366,8 @@ class TableLaw : public ContactLaw {
     return r.ec == std::errc() && r.ptr == e && std::isfinite(v);
   }
 
-  void read() {
-    std::ifstream in(path_);
-    if (!in) throw InputError(path_ + ": cannot open contact table (model \"table\", key table_path)");
+  void read(std::string_view csv) {
+    std::istringstream in{std::string(csv)};
     static const char* kCols[3] = {"h_over_sigma", "p_over_Estar", "area_fraction"};
     const std::string expected_header = "expected a header naming the columns h_over_sigma,p_over_Estar,area_fraction";
     int col[3] = {-1, -1, -1};
@@ -401,7 +402,9 @@ class TableLaw : public ContactLaw {
           fail(lineno, std::string("expected a finite number for ") + kCols[c] + ", got '" + f[col[c]] + "'");
       if (!hs_.empty() && !(v[0] > hs_.back()))
         fail(lineno, "expected h_over_sigma to increase strictly (" + num(v[0]) + " after " + num(hs_.back()) + ")");
-      if (v[1] < 0) fail(lineno, "expected p_over_Estar >= 0, got " + num(v[1]));
+      // p_c / E* beyond 1 is no contact law (hardness caps it near 0.1); unbounded,
+      // E* x 1e308 overflowed to an infinite contact pressure (fuzz/contact_table_fuzz).
+      if (v[1] < 0 || v[1] > 1) fail(lineno, "expected p_over_Estar in [0, 1], got " + num(v[1]));
       if (v[2] < 0 || v[2] > 1) fail(lineno, "expected area_fraction in [0, 1], got " + num(v[2]));
       hs_.push_back(v[0]);
       ps_.push_back(v[1]);
@@ -438,6 +441,11 @@ double greenwood_tripp_F52(double l) {
   return F52_closed(l);
 }
 
+std::unique_ptr<ContactLaw> make_table_contact_law(const ContactParams& p, std::string_view csv) {
+  check_common(p);
+  return std::make_unique<TableLaw>(p, csv);
+}
+
 std::unique_ptr<ContactLaw> make_contact_law(const ContactParams& p) {
   if (p.model == "greenwood_tripp") {
     check_common(p);
@@ -457,7 +465,7 @@ std::unique_ptr<ContactLaw> make_contact_law(const ContactParams& p) {
   if (p.model == "table") {
     check_common(p);
     require(!p.table_path.empty(), "model \"table\" needs table_path (CSV h_over_sigma,p_over_Estar,area_fraction)");
-    return std::make_unique<TableLaw>(p);
+    return std::make_unique<TableLaw>(p, read_text_file(p.table_path, "contact table (model \"table\", key table_path)"));
   }
   throw InputError("contact: unknown contact model '" + p.model +
                    "'. Valid contact models are: greenwood_tripp elastic_plastic table");

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "egm/gear.hpp"
+#include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
 
 namespace egm {
@@ -39,6 +40,15 @@ void read_tsv_table(const TomlReader& t, ToothSpacePressureModel& m, const std::
   m.table_path = p.string();
   std::ifstream in(p);
   if (!in) t.fail("table_csv", "cannot open tooth-space pressure table '" + p.string() + "'");
+  parse_tooth_space_pressure_table(read_bounded(in, m.table_path, "tooth-space pressure table"), m.table_path, m);
+}
+
+}  // namespace
+
+void parse_tooth_space_pressure_table(std::string_view csv, const std::string& path, ToothSpacePressureModel& m) {
+  m.table_angle_rad.clear();
+  m.table_p_norm.clear();
+  std::istringstream in{std::string(csv)};
   std::string line;
   int lineno = 0;
   double last = -1;
@@ -50,24 +60,22 @@ void read_tsv_table(const TomlReader& t, ToothSpacePressureModel& m, const std::
     char comma;
     if (!(ls >> a >> comma >> v) || comma != ',') {
       if (lineno == 1) continue;  // header
-      throw InputError(p.string() + ":" + std::to_string(lineno) +
+      throw InputError(path + ":" + std::to_string(lineno) +
                        ": expected 'travel_angle_deg,p_norm' with two numbers");
     }
     if (a <= last || a < 0 || a > 360)
-      throw InputError(p.string() + ":" + std::to_string(lineno) +
+      throw InputError(path + ":" + std::to_string(lineno) +
                        ": travel_angle_deg must increase strictly within [0, 360]");
     if (v < -0.5 || v > 1.5)
-      throw InputError(p.string() + ":" + std::to_string(lineno) +
+      throw InputError(path + ":" + std::to_string(lineno) +
                        ": p_norm expected in [-0.5, 1.5] (0 = inlet, 1 = outlet)");
     last = a;
     m.table_angle_rad.push_back(a * kDeg);
     m.table_p_norm.push_back(v);
   }
   if (m.table_angle_rad.size() < 2)
-    throw InputError(p.string() + ": tooth-space pressure table needs at least 2 rows");
+    throw InputError(path + ": tooth-space pressure table needs at least 2 rows");
 }
-
-}  // namespace
 
 Polygon twin_circle_outline(double d, double rb, int n) {
   Polygon p;
@@ -84,7 +92,11 @@ Polygon twin_circle_outline(double d, double rb, int n) {
 }
 
 Design load_design(const std::string& path) {
-  const toml::table root = parse_toml_file(path);
+  return load_design_text(read_text_file(path, "design file"), path);
+}
+
+Design load_design_text(std::string_view toml_text, const std::string& path) {
+  const toml::table root = parse_toml_text(toml_text, path);
   const TomlReader r(root, path, "");
   Design d;
   d.source_path = path;

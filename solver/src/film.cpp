@@ -1028,11 +1028,11 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
         const double htf = (wP * P.ht + wN * N.ht) / W;
         const double dwP = -f.dP / (P.k * P.k) * dkP, dwN = -f.dN / (N.k * N.k) * dkN;
         const double dht = (wP * P.dht * mode[f.P] + wN * N.dht * mode[f.N] + dwP * (P.ht - htf) + dwN * (N.ht - htf)) / W;
-        const int a = D.unknown[f.P], b = D.unknown[f.N];
+        const int a = D.unknown[f.P], bn = D.unknown[f.N];
         const double th = f.couette >= 0 ? theta[f.P] : theta[f.N];
-        const double m = da * (x[a] - x[b]) + 0.5 * (rho[f.P] + rho[f.N]) * 0.5 * f.un * f.L * dht * th;
+        const double m = da * (x[a] - x[bn]) + 0.5 * (rho[f.P] + rho[f.N]) * 0.5 * f.un * f.L * dht * th;
         r[a] += m;
-        r[b] -= m;
+        r[bn] -= m;
       }
       for (const BoundaryFace& f : D.bnd) {
         const CellCoef& P = D.coef[f.P];

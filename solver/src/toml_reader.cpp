@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "egm/text_input.hpp"
+
 namespace egm {
 
 bool Range::contains(double v) const {
@@ -33,8 +35,12 @@ std::string Range::describe() const {
 }
 
 toml::table parse_toml_file(const std::string& path) {
+  return parse_toml_text(read_text_file(path, "TOML file"), path);
+}
+
+toml::table parse_toml_text(std::string_view text, const std::string& path) {
   try {
-    return toml::parse_file(path);
+    return toml::parse(text, std::string_view(path));
   } catch (const toml::parse_error& e) {
     const auto& src = e.source();
     std::ostringstream os;

@@ -49,6 +49,8 @@ struct OptimizationStudy {
 
 // Throws egm::InputError ("file:line: key: expected ...") on any bad input.
 OptimizationStudy read_optimization_study(const std::string& path);
+// The same from the file's text (path: for messages and relative paths).
+OptimizationStudy read_optimization_study_text(const std::string& text, const std::string& path);
 
 struct OptimizeArgs {
   std::string study;

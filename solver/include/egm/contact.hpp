@@ -7,6 +7,7 @@
 // by the softer material's hardness, and a tabulated law read from CSV.
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "egm/structured_grid.hpp"
@@ -61,6 +62,10 @@ struct ContactParams {
 // Throws InputError for bad parameters, an unknown model (listing the valid
 // ones) and a bad table (naming the CSV file and line).
 std::unique_ptr<ContactLaw> make_contact_law(const ContactParams& p);
+// Model "table" from the CSV's text instead of the file p.table_path (which
+// then only names it in messages); make_contact_law reads the file (at most
+// 16 MiB) and calls this.
+std::unique_ptr<ContactLaw> make_table_contact_law(const ContactParams& p, std::string_view csv);
 
 // Contact on a film grid: per cell pressure, real-area fraction, friction
 // stress mu_f p_c opposing the sliding velocity, and contact heat mu_f p_c |U|;

@@ -31,6 +31,9 @@ struct Range {
 // Parse a whole file; throws InputError (with line) on a syntax error or a
 // file that cannot be read.
 toml::table parse_toml_file(const std::string& path);
+// Same from the file's text (path names it in messages); parse_toml_file reads
+// the file (at most kMaxInputFileBytes, egm/text_input.hpp) and calls this.
+toml::table parse_toml_text(std::string_view text, const std::string& path);
 
 class TomlReader {
  public:

@@ -198,7 +198,7 @@ void write_field_png(const std::string& path, const Design& d, const GearPair& p
       // field has one there; grey otherwise.
       if (!std::isfinite(v) || v < vmin || v > vmax) return img::Rgb{205, 205, 205};
       const img::Rgb c = img::colormap((v - vmin) / (vmax - vmin));
-      auto wash = [](std::uint8_t x) { return static_cast<std::uint8_t>((x + 2 * 235) / 3); };
+      auto wash = [](std::uint8_t ch) { return static_cast<std::uint8_t>((ch + 2 * 235) / 3); };
       return img::Rgb{wash(c.r), wash(c.g), wash(c.b)};
     }
     return img::colormap((v - vmin) / (vmax - vmin));

@@ -69,7 +69,7 @@ struct Reader {
   bool ok = true;
   bool raw(void* out, std::size_t k) {
     if (!ok || k > n - at) return ok = false;
-    std::memcpy(out, p + at, k);
+    if (k) std::memcpy(out, p + at, k);  // an empty vector's data() may be null (UB even for k = 0)
     at += k;
     return true;
   }
