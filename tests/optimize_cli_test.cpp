@@ -12,6 +12,7 @@
 #include <string>
 
 #include "egm/design_io.hpp"
+#include "egmopt/problem.hpp"
 
 namespace fs = std::filesystem;
 
@@ -77,6 +78,9 @@ TEST(OptimizeCli, RunsExportsResumesAndRefusesToOverwrite) {
   EXPECT_EQ(log_lines(out / "evaluations.jsonl"), 3u);  // 3 designs x 1 condition
   const auto pj = read_json(out / "pareto.json");
   ASSERT_GE(pj.at("front").size(), 1u);
+  // Every metric a study may name is one the evaluation reports.
+  for (const std::string& m : egmopt::metric_names())
+    EXPECT_TRUE(pj["front"][0]["conditions"]["p100"].contains(m)) << m;
   // A front point's design file is a design egmopt evaluates, and with the
   // study's model settings it gives the front's numbers.
   const std::string point = pj["front"][0]["design_file"];
