@@ -32,7 +32,8 @@ void BM_FullEvaluation(benchmark::State& st) {
   egm::Result r;
   for (auto _ : st) {
     r = egm::evaluate(d, op_at(100, 1000), o);
-    benchmark::DoNotOptimize(r.metrics.total_power_w);
+    const double power = r.metrics.total_power_w;  // a copy (DoNotOptimize's asm may clobber a member in place)
+    benchmark::DoNotOptimize(power);
   }
   if (r.status == egm::EvalStatus::Failed) st.SkipWithError(r.message.c_str());
   st.counters["periods"] = r.periods;

@@ -29,7 +29,8 @@ void BM_Evaluation(benchmark::State& st) {
   egm::Result r;
   for (auto _ : st) {
     r = egm::evaluate(d, op_at(static_cast<double>(st.range(2)), static_cast<double>(st.range(3))), o);
-    benchmark::DoNotOptimize(r.metrics.total_power_w);
+    const double power = r.metrics.total_power_w;  // a copy: DoNotOptimize's "+m,r" asm on a struct member clobbered it here
+    benchmark::DoNotOptimize(power);
   }
   if (r.status == egm::EvalStatus::Failed) st.SkipWithError(r.message.c_str());
   const egm::Metrics& m = r.metrics;
