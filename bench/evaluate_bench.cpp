@@ -1,5 +1,7 @@
 // One full evaluation (force balance, march to the periodic steady state)
-// of Case 1B at one operating condition, on one core; and a cavitating film
+// of Case 1B at one operating condition, on one core, isothermal and thermal,
+// with and without JFO cavitation (CPU time is the figure to read on a shared
+// machine); and a cavitating film
 // solve against a non-cavitating one (issue 4's cost ratio).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -24,23 +26,36 @@ egm::OperatingCondition op_at(double bar, double rpm) {
   return op;
 }
 
+// Args: thermal (0/1), jfo (0/1), pressure bar, speed rpm: the thermal
+// model's cost is the thermal:1 row over the thermal:0 row.
 void BM_FullEvaluation(benchmark::State& st) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
   egm::ModelOptions o;
-  o.film.cavitation = st.range(0) ? egm::CavitationModel::MassConserving : egm::CavitationModel::None;
+  o.thermal = st.range(0) != 0;
+  o.film.cavitation = st.range(1) ? egm::CavitationModel::MassConserving : egm::CavitationModel::None;
   egm::Result r;
   for (auto _ : st) {
-    r = egm::evaluate(d, op_at(100, 1000), o);
-    const double power = r.metrics.total_power_w;  // a copy (DoNotOptimize's asm may clobber a member in place)
+    r = egm::evaluate(d, op_at(static_cast<double>(st.range(2)), static_cast<double>(st.range(3))), o);
+    const double power = r.metrics.total_power_w;  // a copy: DoNotOptimize's "+m,r" asm on a struct member clobbered it here
     benchmark::DoNotOptimize(power);
   }
   if (r.status == egm::EvalStatus::Failed) st.SkipWithError(r.message.c_str());
+  const egm::Metrics& m = r.metrics;
   st.counters["periods"] = r.periods;
   st.counters["film_solves"] = r.film_solves;
+  st.counters["thermal_s"] = r.thermal_time_in_seconds;
+  st.counters["P_W"] = m.total_power_w;
+  st.counters["Q_mlpm"] = m.drain_leakage_m3_per_s * 6e7;
+  st.counters["hmin_um"] = m.h_min_m * 1e6;
+  st.counters["Tmax_C"] = o.thermal ? m.max_film_temperature_k - 273.15 : 0.0;
+  st.counters["Tmean_C"] = o.thermal ? m.mean_film_temperature_k - 273.15 : 0.0;
+  st.counters["balance"] = m.heat_balance_error;
   st.counters["peak_rss_MB"] = peak_rss_mb();
 }
-BENCHMARK(BM_FullEvaluation)->Arg(0)->Arg(1)->ArgName("jfo")->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK(BM_FullEvaluation)
+    ->Args({0, 0, 100, 1000})->Args({1, 0, 100, 1000})->Args({0, 1, 100, 1000})->Args({1, 1, 100, 1000})
+    ->ArgNames({"thermal", "jfo", "bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
 
 // Case 1A at 0.4 p_ref, 300 rpm, tilted gap 0.8/6/3 um (cavitates ~6 %).
 void BM_CavitatingFilm(benchmark::State& st) {

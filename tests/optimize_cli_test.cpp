@@ -12,18 +12,14 @@
 #include <string>
 
 #include "egm/design_io.hpp"
+#include "test_support.hpp"
 #include "egmopt/problem.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kSrc = EGM_SOURCE_DIR;
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(EGM_BINARY_DIR) / "test_out" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using egm_test::fresh_dir;
+using egm_test::kSrc;
 }  // namespace
 
 // ------------------------------------------------------------ CLI end to end

@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 
 #include "egm/design_io.hpp"
+#include "test_support.hpp"
 #include "egm/input_error.hpp"
 #include "egm/toml_reader.hpp"
 #include "egmopt/algorithm.hpp"
@@ -28,14 +29,8 @@ using namespace egmopt;
 
 namespace {
 
-const std::string kSrc = EGM_SOURCE_DIR;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(EGM_BINARY_DIR) / "test_out" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using egm_test::fresh_dir;
+using egm_test::kSrc;
 
 DesignSpace balance_space() {
   return DesignSpace(egm::load_design(kSrc + "/designs/case1b.toml"),

@@ -56,13 +56,10 @@ class Dms : public Algorithm {
   // Inserts a feasible point into the non-dominated list; true if it entered.
   bool offer(const std::vector<double>& u, const Fitness& f, double alpha) {
     if (!f.feasible()) return false;
-    for (const auto& e : list_)
-      if (dominates(e.f.objectives, f.objectives) || e.f.objectives == f.objectives) return false;
-    list_.erase(std::remove_if(list_.begin(), list_.end(),
-                               [&](const Entry& e) { return dominates(f.objectives, e.f.objectives); }),
-                list_.end());
-    list_.push_back({u, f, alpha, order_++});
-    return true;
+    const bool entered = insert_non_dominated(list_, Entry{u, f, alpha, order_},
+                                              [](const Entry& e) -> const std::vector<double>& { return e.f.objectives; });
+    if (entered) ++order_;
+    return entered;
   }
   std::vector<std::size_t> choose_centres() const;
 };

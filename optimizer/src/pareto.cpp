@@ -78,12 +78,9 @@ double hypervolume(std::vector<std::vector<double>> points, const std::vector<do
 bool ParetoArchive::insert(const std::vector<double>& u, const Fitness& f) {
   const std::size_t order = seen_++;
   if (!f.feasible()) return false;
-  for (const auto& p : front_)
-    if (dominates(p.fitness.objectives, f.objectives) || p.fitness.objectives == f.objectives) return false;
-  front_.erase(std::remove_if(front_.begin(), front_.end(),
-                              [&](const ArchivePoint& p) { return dominates(f.objectives, p.fitness.objectives); }),
-               front_.end());
-  front_.push_back({u, f, order});
+  if (!insert_non_dominated(front_, ArchivePoint{u, f, order},
+                            [](const ArchivePoint& p) -> const std::vector<double>& { return p.fitness.objectives; }))
+    return false;
   std::sort(front_.begin(), front_.end(), [](const ArchivePoint& a, const ArchivePoint& b) {
     return a.fitness.objectives < b.fitness.objectives;
   });

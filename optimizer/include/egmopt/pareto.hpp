@@ -10,6 +10,20 @@ namespace egmopt {
 // a dominates b (minimisation): a <= b in every objective and < in one.
 bool dominates(const std::vector<double>& a, const std::vector<double>& b);
 
+// Offers `item` (feasible) to a non-dominated set: refused if a member
+// dominates it or has the same objectives; otherwise the members it dominates
+// are dropped and it is appended. objectives(x) gives an element's objective
+// vector. Returns true if it entered. Shared by ParetoArchive and DMS's list.
+template <class T, class Objectives>
+bool insert_non_dominated(std::vector<T>& set, T item, Objectives objectives) {
+  const std::vector<double>& f = objectives(item);
+  for (const T& e : set)
+    if (dominates(objectives(e), f) || objectives(e) == f) return false;
+  std::erase_if(set, [&](const T& e) { return dominates(f, objectives(e)); });
+  set.push_back(std::move(item));
+  return true;
+}
+
 // Hypervolume dominated by points (each of size m) and bounded by ref
 // (points not strictly better than ref in every objective contribute nothing).
 // Exact: sweep for m = 2, recursive slicing (HSO) for m > 2.
