@@ -8,6 +8,9 @@
 #include <sstream>
 #include <string>
 
+#include "egm/input_error.hpp"
+#include "egmopt/sweep.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -78,4 +81,22 @@ TEST(Sweep, BadStudyFileExitsTwo) {
   const fs::path log = out.string() + ".log";
   EXPECT_EQ(run("sweep " + p.string(), log), 2);
   EXPECT_NE(read(log).find("study.kind: unknown value \"load_suport\""), std::string::npos) << read(log);
+}
+
+// Found by study_fuzz: a positive but denormal gap_um_min (0.11e-308) passed
+// the reader and gave log-spaced gaps of 0 and infinity.
+TEST(Sweep, GapRangeIsPhysical) {
+  const std::string text = read(std::string(EGM_SOURCE_DIR) + "/tests/data/tiny_load_support.toml");
+  const fs::path p = fs::temp_directory_path() / "egm_denormal_gap.toml";
+  std::string t = text;
+  const auto at = t.find("gap_um_min");
+  ASSERT_NE(at, std::string::npos);
+  t.replace(at, t.find('\n', at) - at, "gap_um_min = 0.11e-308");
+  std::ofstream(p) << t;
+  try {
+    egmopt::read_sweep_study(p.string());
+    ADD_FAILURE() << "a denormal gap was accepted";
+  } catch (const egm::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep.gap_um_min"), std::string::npos) << e.what();
+  }
 }

@@ -74,8 +74,9 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
   }
   {
     const egm::TomlReader t = r.table("sweep");
-    s.gap_min_m = 1e-6 * t.number("gap_um_min", egm::Range::positive(), "smallest uniform gap, um");
-    s.gap_max_m = 1e-6 * t.number("gap_um_max", egm::Range::positive(), "largest uniform gap, um");
+    // 1e-4 .. 1e3 um: any lateral gap; a denormal or huge value made the log-spaced gaps 0 or inf
+    s.gap_min_m = 1e-6 * t.number("gap_um_min", egm::Range::closed(1e-4, 1e3), "smallest uniform gap, um");
+    s.gap_max_m = 1e-6 * t.number("gap_um_max", egm::Range::closed(1e-4, 1e3), "largest uniform gap, um");
     if (s.gap_max_m <= s.gap_min_m) t.fail("gap_um_max", "expected gap_um_max > gap_um_min");
     s.points = t.integer("points", 2, 1000, "number of gaps (log-spaced)");
     for (double v : t.numbers("roughness_rq_um", "composite RMS roughnesses, um")) {
