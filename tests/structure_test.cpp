@@ -189,6 +189,185 @@ TEST(StructureVerification, BilayerPlateBending) {
   EXPECT_GT(std::abs(D / D1 - 1), 0.5);
 }
 
+// ---------------------------------------------------------------- thermal
+// Consistent thermal loads of a box plate [0, a] x [0, a] x [0, t] (its own
+// layer thicknesses zs and materials), temperature rise dT(z) at every node.
+struct ThermalPlate {
+  ExtrudedMesh m;
+  std::vector<IsoMaterial> mats;
+  Eigen::VectorXd f;  // all DOFs
+};
+ThermalPlate thermal_plate(double a, int cells, std::vector<double> zs, std::vector<int> layer_mat,
+                           std::vector<IsoMaterial> mats, const std::function<double(double)>& dT) {
+  Footprint fp;
+  Polygon q;
+  q.pts = {{0, 0}, {a, 0}, {a, a}, {0, a}};
+  fp.outer.push_back(q);
+  const double h = a / cells;
+  ThermalPlate p{build_extruded_mesh(fp, aligned_lines(0, a, h, h), aligned_lines(0, a, h, h), zs, layer_mat, false),
+                 mats, {}};
+  p.f = Eigen::VectorXd::Zero(3 * p.m.nodes());
+  for (int c = 0; c < p.m.cells(); ++c)
+    for (int k = 0; k < p.m.layers(); ++k) {
+      const auto nodes = p.m.element_nodes(c, k);
+      std::array<Eigen::Vector3d, 8> x;
+      std::array<double, 8> t;
+      for (int i = 0; i < 8; ++i) { x[i] = p.m.position(nodes[i]); t[i] = dT(x[i](2)); }
+      const auto fe = hex_thermal_load(x, mats[layer_mat[k]], t, ElementKind::IncompatibleModes);
+      for (int i = 0; i < 8; ++i)
+        for (int q3 = 0; q3 < 3; ++q3) p.f[3 * nodes[i] + q3] += fe(3 * i + q3);
+    }
+  return p;
+}
+// Rigid motion removed by 6 prescribed DOFs at three face corners with the values of `exact`.
+std::vector<double> corner_supports(const ExtrudedMesh& m, double a,
+                                    const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& exact) {
+  std::vector<double> pre(3 * static_cast<std::size_t>(m.nodes()), kNaN);
+  for (int pn = 0; pn < m.plane_nodes(); ++pn) {
+    const Vec2 x = m.plane_xy[pn];
+    const int id = m.node(pn, 0);
+    const Eigen::Vector3d u = exact(m.position(id));
+    const bool o = x.norm() < 1e-9 * a, ax = std::abs(x.x - a) < 1e-9 * a && std::abs(x.y) < 1e-9 * a,
+               ay = std::abs(x.x) < 1e-9 * a && std::abs(x.y - a) < 1e-9 * a;
+    if (o) { pre[3 * id] = u(0); pre[3 * id + 1] = u(1); pre[3 * id + 2] = u(2); }
+    if (ax) { pre[3 * id + 1] = u(1); pre[3 * id + 2] = u(2); }
+    if (ay) pre[3 * id + 2] = u(2);
+  }
+  return pre;
+}
+
+// A free plate whose temperature rise falls linearly through the thickness,
+// dT = dT0 (1 - z/t): a linear temperature field in a free body is stress
+// free, and the displacement is the compatible field of the thermal strain
+// alpha dT (1, 1, 1, 0, 0, 0) (Boley & Weiner, Theory of Thermal Stresses,
+// 1960, §1.13):
+//   u_x = alpha dT0 (1 - z/t) x,  u_y = alpha dT0 (1 - z/t) y,
+//   u_z = alpha dT0 ((x^2 + y^2) / (2t) + z - z^2 / (2t))
+// (+ rigid motion). The hot face becomes convex and its thickness grows by
+// alpha dT0 t / 2. Quadratic displacements are in the incompatible-mode
+// element's space on boxes, so the FE solution must be exact to rounding.
+TEST(StructureVerification, FreePlateWithLinearTemperatureIsExact) {
+  const double a = 0.03, t = 0.004, alpha = 2.3e-5, dT0 = 40;
+  const std::vector<double> zs = graded_layers(t, 4, 1.3);
+  const ThermalPlate p = thermal_plate(a, 12, zs, std::vector<int>(4, 0), {{70e9, 0.33, alpha}},
+                                       [&](double z) { return dT0 * (1 - z / t); });
+  auto exact = [&](const Eigen::Vector3d& x) {
+    const double e = alpha * dT0;
+    return Eigen::Vector3d(e * (1 - x(2) / t) * x(0), e * (1 - x(2) / t) * x(1),
+                           e * ((x(0) * x(0) + x(1) * x(1)) / (2 * t) + x(2) - x(2) * x(2) / (2 * t)));
+  };
+  const std::vector<double> pre = corner_supports(p.m, a, exact);
+  const Eigen::VectorXd u = solve_full(p.m, p.mats, pre, p.f);
+  double err = 0, scale = 0;
+  for (int n = 0; n < p.m.nodes(); ++n) {
+    const Eigen::Vector3d ue = exact(p.m.position(n));
+    err = std::max(err, (u.segment<3>(3 * n) - ue).lpNorm<Eigen::Infinity>());
+    scale = std::max(scale, ue.lpNorm<Eigen::Infinity>());
+  }
+  std::printf("  free plate, linear dT: max nodal error %.2e of max displacement %.3g um\n", err / scale, scale * 1e6);
+  EXPECT_LT(err, 1e-9 * scale);
+  // the plain trilinear element cannot represent the bending (it locks): the
+  // comparison can fail
+  ThermalPlate q = p;
+  q.f.setZero();
+  for (int c = 0; c < q.m.cells(); ++c)
+    for (int k = 0; k < q.m.layers(); ++k) {
+      const auto nodes = q.m.element_nodes(c, k);
+      std::array<Eigen::Vector3d, 8> x;
+      std::array<double, 8> tt;
+      for (int i = 0; i < 8; ++i) { x[i] = q.m.position(nodes[i]); tt[i] = dT0 * (1 - x[i](2) / t); }
+      const auto fe = hex_thermal_load(x, q.mats[0], tt, ElementKind::Trilinear);
+      for (int i = 0; i < 8; ++i)
+        for (int q3 = 0; q3 < 3; ++q3) q.f[3 * nodes[i] + q3] += fe(3 * i + q3);
+    }
+  const Eigen::VectorXd ut = solve_full(q.m, q.mats, pre, q.f, ElementKind::Trilinear);
+  double err_t = 0;
+  for (int n = 0; n < q.m.nodes(); ++n)
+    err_t = std::max(err_t, (ut.segment<3>(3 * n) - exact(q.m.position(n))).lpNorm<Eigen::Infinity>());
+  std::printf("  (trilinear element: %.2e)\n", err_t / scale);
+  EXPECT_GT(err_t, 1e-3 * scale);
+}
+
+// The same plate held flat on its whole back (u_z = 0 at z = t, the
+// "back_face" constraint of the bushing model) cannot bend: plate theory
+// gives a uniform in-plane strain alpha mean(dT) and, with sigma_zz = 0, a
+// thickness change of exactly alpha int dT dz = alpha dT0 t / 2, whatever nu,
+// away from the free edges (where the support's reactions concentrate).
+// Checked on the face's central quarter of a plate 30 thicknesses wide: 1 %.
+TEST(StructureVerification, PlateHeldFlatGrowsByTheMeanExpansion) {
+  const double a = 0.045, t = 0.0015, alpha = 2.3e-5, dT0 = 20;
+  const ThermalPlate p = thermal_plate(a, 45, graded_layers(t, 3, 1.0), std::vector<int>(3, 0), {{70e9, 0.33, alpha}},
+                                       [&](double z) { return dT0 * (1 - z / t); });
+  std::vector<double> pre(3 * static_cast<std::size_t>(p.m.nodes()), kNaN);
+  const int kb = p.m.layers();
+  int o = -1, ax = -1;
+  for (int pn = 0; pn < p.m.plane_nodes(); ++pn) {
+    pre[3 * p.m.node(pn, kb) + 2] = 0;
+    const Vec2 x = p.m.plane_xy[pn];
+    if (x.norm() < 1e-9) o = pn;
+    if (std::abs(x.x - a) < 1e-9 && std::abs(x.y) < 1e-9) ax = pn;
+  }
+  ASSERT_GE(o, 0);
+  ASSERT_GE(ax, 0);
+  pre[3 * p.m.node(o, kb)] = pre[3 * p.m.node(o, kb) + 1] = pre[3 * p.m.node(ax, kb) + 1] = 0;
+  const Eigen::VectorXd u = solve_full(p.m, p.mats, pre, p.f);
+  double lo = 1e9, hi = -1e9;
+  for (int pn = 0; pn < p.m.plane_nodes(); ++pn) {
+    const Vec2 x = p.m.plane_xy[pn];
+    if (std::abs(x.x - a / 2) > a / 4 || std::abs(x.y - a / 2) > a / 4) continue;
+    lo = std::min(lo, u[3 * p.m.node(pn, 0) + 2]);
+    hi = std::max(hi, u[3 * p.m.node(pn, 0) + 2]);
+  }
+  const double exact = -alpha * dT0 * t / 2;
+  std::printf("  plate held flat: face u_z %.5f .. %.5f um against -alpha dT0 t / 2 = %.5f um\n", lo * 1e6, hi * 1e6,
+              exact * 1e6);
+  EXPECT_NEAR(lo / exact, 1.0, 0.01);
+  EXPECT_NEAR(hi / exact, 1.0, 0.01);
+}
+
+// A bimetal plate under a uniform temperature rise bends with Timoshenko's
+// curvature (J. Opt. Soc. Am. 11, 1925, Eq. 4):
+//   1/rho = 6 (a2 - a1) dT (1 + m)^2 / (t (3 (1 + m)^2 + (1 + m n)(m^2 + 1/(m n)))),
+// m = t1/t2, n = E1/E2 (equal Poisson ratios: the plate's biaxial moduli
+// E/(1 - nu) keep the ratio n, so the strip's formula holds for the plate's
+// spherical bending away from its free edges). Checked on the face's
+// curvature fitted over the central half of a plate 20 thicknesses wide;
+// tolerance 2 % for the edge zone's influence and the discretization.
+TEST(StructureVerification, BimetalPlateCurvature) {
+  const double a = 0.04, t1 = 0.001, t2 = 0.001, t = t1 + t2, dT = 50, nu = 0.33;
+  const double E1 = 95e9, a1 = 1.8e-5, E2 = 71e9, a2 = 2.3e-5;  // Case 2's lead bronze on aluminium
+  std::vector<double> zs = {0, t1 / 2, t1, t1 + t2 / 2, t};
+  const ThermalPlate p = thermal_plate(a, 40, zs, {0, 0, 1, 1}, {{E1, nu, a1}, {E2, nu, a2}},
+                                       [&](double) { return dT; });
+  const std::vector<double> pre = corner_supports(p.m, a, [](const Eigen::Vector3d&) { return Eigen::Vector3d::Zero(); });
+  const Eigen::VectorXd u = solve_full(p.m, p.mats, pre, p.f);
+  // least-squares quadratic of the face's u_z over the central half
+  Eigen::MatrixXd A(0, 6);
+  Eigen::VectorXd b(0);
+  std::vector<std::array<double, 7>> rows;
+  for (int pn = 0; pn < p.m.plane_nodes(); ++pn) {
+    const Vec2 x = p.m.plane_xy[pn];
+    if (std::abs(x.x - a / 2) > a / 4 || std::abs(x.y - a / 2) > a / 4) continue;
+    const double X = x.x - a / 2, Y = x.y - a / 2;
+    rows.push_back({1, X, Y, X * X, Y * Y, X * Y, u[3 * p.m.node(pn, 0) + 2]});
+  }
+  A.resize(static_cast<Eigen::Index>(rows.size()), 6);
+  b.resize(static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    for (int k = 0; k < 6; ++k) A(static_cast<Eigen::Index>(r), k) = rows[r][k];
+    b[static_cast<Eigen::Index>(r)] = rows[r][6];
+  }
+  const Eigen::VectorXd c = A.colPivHouseholderQr().solve(b);
+  const double m = t1 / t2, n = E1 / E2;
+  const double kappa = 6 * (a2 - a1) * dT * (1 + m) * (1 + m) /
+                       (t * (3 * (1 + m) * (1 + m) + (1 + m * n) * (m * m + 1 / (m * n))));
+  std::printf("  bimetal plate: curvature %.4g, %.4g 1/m (x, y) against Timoshenko %.4g\n", 2 * c[3], 2 * c[4], kappa);
+  // the aluminium (back) expands more: the face becomes concave seen from the
+  // face side, i.e. its edges move towards -z relative to the centre (u_z'' < 0)
+  EXPECT_NEAR(-2 * c[3] / kappa, 1.0, 0.02);
+  EXPECT_NEAR(-2 * c[4] / kappa, 1.0, 0.02);
+}
+
 // ------------------------------------------------------------- half-space
 // Uniform pressure p on a circular patch of radius a on an elastic
 // half-space: centre deflection 2 (1 - nu^2) p a / E (Johnson, Contact
@@ -553,6 +732,78 @@ TEST(StructureInfluence, GearFaceWithMidFaceSymmetry) {
   const double uniaxial = 0.5 * d.gears.face_width_m / d.gears.material.youngs_modulus_pa;
   EXPECT_GT(u.minCoeff(), 0.3 * uniaxial);
   EXPECT_LT(u.maxCoeff(), 3.0 * uniaxial);
+}
+
+// Thermal influence columns (K_thermal = A^-1 F_face^T K^-1 F_thermal, from
+// the face solves) against direct solves of the thermal loads, and against
+// what a uniform face temperature rise must do. Gear: a rise dT falling
+// linearly to 0 at depth L (one module) under the whole lateral face; the
+// heated layer's free expansion alpha dT L / 2 moves the face towards the
+// bushing, more where the cold body holds the layer's in-plane expansion,
+// up to (1 + nu) / (1 - nu) times that for full in-plane restraint.
+// Bushing: the face moves towards the gears (closes the gap) on average.
+TEST(StructureInfluence, ThermalColumnsAgreeWithDirectSolves) {
+  const Design d = load("case1b");
+  const StructureOptions o = coarse();
+  const GearInfluence g = gear_influence(d, o);
+  ASSERT_TRUE(g.summary.ok) << g.summary.message;
+  const PanelModel gm = gear_model(d, o);
+  ASSERT_EQ(g.K_thermal.rows(), gm.face.panels());
+  ASSERT_EQ(g.K_thermal.cols(), gm.face.panels());
+  {
+    const Assembly as = assemble(gm.mesh, gm.materials, ElementKind::IncompatibleModes, gm.dofs, gm.prescribed);
+    Cholesky ch;
+    std::string err;
+    ASSERT_TRUE(ch.factorize(as.K, &err)) << err;
+    const int n = gm.face.panels();
+    for (int j : {0, n / 2, n - 1}) {
+      Eigen::MatrixXd x = Eigen::MatrixXd(gm.F_thermal.col(j));
+      ASSERT_TRUE(ch.solve(x));
+      const Eigen::VectorXd u = gm.face_panel_average(x.col(0));
+      EXPECT_LT((u - g.K_thermal.col(j)).norm(), 1e-9 * u.norm()) << "gear thermal column " << j;
+    }
+  }
+  const double dT = 10, L = d.gears.module_m, nu = d.gears.material.poisson_ratio;
+  const double free_layer = d.gears.material.thermal_expansion_per_k * dT * L / 2;
+  const Eigen::VectorXd ug = g.K_thermal * Eigen::VectorXd::Constant(gm.face.panels(), dT);
+  double mean = 0, area = 0;
+  for (int k = 0; k < gm.face.panels(); ++k) { mean += ug[k] * gm.face.area_m2[k]; area += gm.face.area_m2[k]; }
+  mean /= area;
+  std::printf("  gear, uniform face rise: mean face displacement %.4f um; free layer %.4f um, restrained %.4f um\n",
+              mean * 1e6, -free_layer * 1e6, -free_layer * (1 + nu) / (1 - nu) * 1e6);
+  double towards = 0;  // area share of the face moving towards the bushing (the edges of a heated layer curl)
+  for (int k = 0; k < gm.face.panels(); ++k) towards += ug[k] < 0 ? gm.face.area_m2[k] / area : 0.0;
+  EXPECT_GT(towards, 0.8);
+  EXPECT_LT(mean, -free_layer);
+  EXPECT_GT(mean, -free_layer * (1 + nu) / (1 - nu));
+
+  const BushingInfluence b = bushing_influence(d, o);
+  ASSERT_TRUE(b.summary.ok) << b.summary.message;
+  const PanelModel bm = bushing_model(d, o);
+  ASSERT_EQ(b.K_thermal.cols(), bm.face.panels());
+  {
+    const Assembly as = assemble(bm.mesh, bm.materials, ElementKind::IncompatibleModes, bm.dofs, bm.prescribed);
+    Cholesky ch;
+    std::string err;
+    ASSERT_TRUE(ch.factorize(as.K, &err)) << err;
+    const int n = bm.face.panels();
+    for (int j : {0, n / 3, n - 1}) {
+      Eigen::MatrixXd x = Eigen::MatrixXd(bm.F_thermal.col(j));
+      ASSERT_TRUE(ch.solve(x));
+      const Eigen::VectorXd u = bm.face_panel_average(x.col(0));
+      EXPECT_LT((u - b.K_thermal.col(j)).norm(), 1e-9 * u.norm()) << "bushing thermal column " << j;
+    }
+  }
+  const Eigen::VectorXd ub = b.K_thermal * Eigen::VectorXd::Constant(bm.face.panels(), dT);
+  double mb = 0, ab = 0;
+  for (int k = 0; k < bm.face.panels(); ++k) { mb += ub[k] * bm.face.area_m2[k]; ab += bm.face.area_m2[k]; }
+  mb /= ab;
+  // the linear profile to the back: thickness growth alpha dT t / 2 (the free
+  // plate's), held on the LP half of the back
+  const double grow = d.bushing.materials.front().material.thermal_expansion_per_k * dT * d.bushing.thickness_m / 2;
+  std::printf("  bushing, uniform face rise: face displacement %.4f .. %.4f um, mean %.4f um (thickness growth %.4f um)\n",
+              ub.minCoeff() * 1e6, ub.maxCoeff() * 1e6, mb * 1e6, grow * 1e6);
+  EXPECT_LT(mb, 0);
 }
 
 TEST(StructureInfluence, PanelGridLocateAndInterpolate) {

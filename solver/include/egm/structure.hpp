@@ -25,6 +25,7 @@
 // panel; a panel's displacement is the area average over it, so
 // A_i K(i, j) = A_j K(j, i) (Maxwell-Betti) holds to rounding.
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,13 @@ struct StructureOptions {
   // Right-hand sides per CHOLMOD solve (blocked multi-RHS back-substitution);
   // the blocks run in parallel over the TBB threads. Does not change the result.
   int rhs_block = 32;
+  // Thermal influence (K_thermal): a face temperature rise falls linearly to
+  // zero at this depth below the face (m); NaN = the design's: the bushing's
+  // thickness (linear to its back, at the case temperature) and the gear's
+  // module -- the conduction lengths of the lumped solid law of
+  // egm/thermal.hpp (ThermalOptions), so the profile is that law's.
+  double bushing_thermal_depth_m = std::numeric_limits<double>::quiet_NaN();
+  double gear_thermal_depth_m = std::numeric_limits<double>::quiet_NaN();
   bool IsValid(std::string* error) const;
 };
 
@@ -114,6 +122,7 @@ struct BushingInfluence {
   PanelGrid face, back;
   Eigen::MatrixXd K_face;           // face panel displacement (m) per unit pressure (Pa) on face panel j
   Eigen::MatrixXd K_back;           // face panel displacement per unit pressure on back panel j (pushing towards the gears)
+  Eigen::MatrixXd K_thermal;        // face panel displacement per K of face temperature rise on face panel j (depth profile: StructureOptions)
   StructureSummary summary;
 };
 
@@ -121,6 +130,7 @@ struct BushingInfluence {
 struct GearInfluence {
   PanelGrid face;
   Eigen::MatrixXd K_face;           // face panel displacement per unit pressure on face panel j
+  Eigen::MatrixXd K_thermal;        // face panel displacement per K of face temperature rise on face panel j
   StructureSummary summary;
 };
 

@@ -32,11 +32,12 @@ std::string num(double v) {
 
 void options_key(std::ostringstream& k, const StructureOptions& o) {
   k << "|element_size_m=" << num(o.element_size_m) << "|layers=" << o.layers << "|panel_cells=" << o.panel_cells
-    << "|layer_growth=" << num(o.layer_growth);
+    << "|layer_growth=" << num(o.layer_growth) << "|bushing_thermal_depth_m=" << num(o.bushing_thermal_depth_m)
+    << "|gear_thermal_depth_m=" << num(o.gear_thermal_depth_m);
 }
 
 void material_key(std::ostringstream& k, const Material& m) {
-  k << "E=" << num(m.youngs_modulus_pa) << ",nu=" << num(m.poisson_ratio);
+  k << "E=" << num(m.youngs_modulus_pa) << ",nu=" << num(m.poisson_ratio) << ",alpha=" << num(m.thermal_expansion_per_k);
 }
 
 // Little byte writer / bounds-checked reader.
@@ -171,7 +172,7 @@ std::string file_for(const std::string& dir, const std::string& kind, const std:
 }
 
 bool load(const std::string& file, const std::string& key, PanelGrid* face, PanelGrid* back, Eigen::MatrixXd* K_face,
-          Eigen::MatrixXd* K_back, StructureSummary* s) {
+          Eigen::MatrixXd* K_back, Eigen::MatrixXd* K_thermal, StructureSummary* s) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return false;
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -186,7 +187,7 @@ bool load(const std::string& file, const std::string& key, PanelGrid* face, Pane
   if (r.get<std::uint32_t>() != kEndianMark || r.get<std::uint32_t>() != kFormatVersion) return false;
   if (r.str() != key) return false;  // another design / options / model (hash collision or stale)
   PanelGrid f = r.grid(), b = r.grid();
-  Eigen::MatrixXd kf = r.mat(), kb = r.mat();
+  Eigen::MatrixXd kf = r.mat(), kb = r.mat(), kt = r.mat();
   StructureSummary sum;
   sum.nodes = r.get<std::int32_t>(); sum.elements = r.get<std::int32_t>(); sum.dofs = r.get<std::int32_t>();
   sum.face_panels = r.get<std::int32_t>(); sum.back_panels = r.get<std::int32_t>();
@@ -195,19 +196,22 @@ bool load(const std::string& file, const std::string& key, PanelGrid* face, Pane
   sum.factor_nonzeros = r.get<double>(); sum.factor_memory_mb = r.get<double>();
   if (!r.ok || r.at != r.n) return false;
   if (kf.rows() != f.panels() || kf.cols() != f.panels() || kb.rows() != f.panels() || kb.cols() != b.panels() ||
-      sum.face_panels != f.panels() || sum.back_panels != b.panels() || !kf.allFinite() || !kb.allFinite())
+      sum.face_panels != f.panels() || sum.back_panels != b.panels() || !kf.allFinite() || !kb.allFinite() ||
+      kt.rows() != f.panels() || kt.cols() != f.panels() || !kt.allFinite())
     return false;
   *face = std::move(f);
   *back = std::move(b);
   *K_face = std::move(kf);
   *K_back = std::move(kb);
+  *K_thermal = std::move(kt);
   sum.ok = true;
   *s = sum;
   return true;
 }
 
 bool save(const std::string& file, const std::string& key, const PanelGrid& face, const PanelGrid& back,
-          const Eigen::MatrixXd& K_face, const Eigen::MatrixXd& K_back, const StructureSummary& s, std::string* error) {
+          const Eigen::MatrixXd& K_face, const Eigen::MatrixXd& K_back, const Eigen::MatrixXd& K_thermal,
+          const StructureSummary& s, std::string* error) {
   Writer w;
   w.raw(kMagic, 8);
   w.put<std::uint32_t>(kEndianMark);
@@ -217,6 +221,7 @@ bool save(const std::string& file, const std::string& key, const PanelGrid& face
   w.grid(back);
   w.mat(K_face);
   w.mat(K_back);
+  w.mat(K_thermal);
   w.put<std::int32_t>(s.nodes); w.put<std::int32_t>(s.elements); w.put<std::int32_t>(s.dofs);
   w.put<std::int32_t>(s.face_panels); w.put<std::int32_t>(s.back_panels);
   w.put(s.mesh_time_in_seconds); w.put(s.factorization_time_in_seconds); w.put(s.influence_time_in_seconds);

@@ -17,7 +17,7 @@
 
 namespace egm::structure_cache {
 
-inline constexpr std::uint32_t kFormatVersion = 1;
+inline constexpr std::uint32_t kFormatVersion = 2;  // 2: + K_thermal
 
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull);
 std::string bushing_key(const Design& d, const StructureOptions& o);
@@ -26,9 +26,9 @@ std::string gear_key(const Design& d, const StructureOptions& o);
 std::string file_for(const std::string& dir, const std::string& kind, const std::string& key);
 
 bool load(const std::string& file, const std::string& key, PanelGrid* face, PanelGrid* back, Eigen::MatrixXd* K_face,
-          Eigen::MatrixXd* K_back, StructureSummary* summary);
+          Eigen::MatrixXd* K_back, Eigen::MatrixXd* K_thermal, StructureSummary* summary);
 bool save(const std::string& file, const std::string& key, const PanelGrid& face, const PanelGrid& back,
-          const Eigen::MatrixXd& K_face, const Eigen::MatrixXd& K_back, const StructureSummary& summary,
-          std::string* error);
+          const Eigen::MatrixXd& K_face, const Eigen::MatrixXd& K_back, const Eigen::MatrixXd& K_thermal,
+          const StructureSummary& summary, std::string* error);
 
 }  // namespace egm::structure_cache

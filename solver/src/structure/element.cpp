@@ -94,4 +94,52 @@ Eigen::Matrix<double, 24, 24> hex_stiffness(const std::array<Eigen::Vector3d, 8>
   return Kuu;
 }
 
+Eigen::Matrix<double, 24, 1> hex_thermal_load(const std::array<Eigen::Vector3d, 8>& x, const IsoMaterial& m,
+                                              const std::array<double, 8>& dT, ElementKind kind) {
+  // f = int B^T D eps_th dV with eps_th = alpha dT (1, 1, 1, 0, 0, 0) and dT
+  // interpolated by the nodal shape functions; with incompatible modes the
+  // internal modes' share is condensed like the stiffness:
+  // f = f_u - K_ua K_aa^-1 f_a (the same static condensation, so the load is
+  // work-consistent with hex_stiffness).
+  const Mat6 D = elasticity(m);
+  Eigen::Matrix<double, 6, 1> unit;
+  unit << 1, 1, 1, 0, 0, 0;
+  const Eigen::Matrix<double, 6, 1> sigma_per_dT = D * unit * m.alpha;  // thermal stress per K (negated)
+  Eigen::Matrix<double, 8, 3> X;
+  for (int a = 0; a < 8; ++a) X.row(a) = x[a].transpose();
+  const Eigen::Matrix3d J0 = dN_natural(0, 0, 0) * X;
+  const double det0 = J0.determinant();
+  const Eigen::Matrix3d J0inv = J0.inverse();
+  Eigen::Matrix<double, 24, 1> fu = Eigen::Matrix<double, 24, 1>::Zero();
+  Eigen::Matrix<double, 9, 1> fa = Eigen::Matrix<double, 9, 1>::Zero();
+  Eigen::Matrix<double, 24, 9> Kua = Eigen::Matrix<double, 24, 9>::Zero();
+  Eigen::Matrix<double, 9, 9> Kaa = Eigen::Matrix<double, 9, 9>::Zero();
+  const double g = 1.0 / std::sqrt(3.0);
+  const bool incompatible = kind == ElementKind::IncompatibleModes;
+  for (int iz = 0; iz < 2; ++iz)
+    for (int iy = 0; iy < 2; ++iy)
+      for (int ix = 0; ix < 2; ++ix) {
+        const double xi = ix ? g : -g, eta = iy ? g : -g, zeta = iz ? g : -g;
+        const Eigen::Matrix<double, 3, 8> dn = dN_natural(xi, eta, zeta);
+        const Eigen::Matrix3d J = dn * X;
+        const double det = J.determinant();
+        const Eigen::Matrix<double, 3, 8> dx = J.inverse() * dn;
+        Eigen::Matrix<double, 6, 24> B = Eigen::Matrix<double, 6, 24>::Zero();
+        for (int a = 0; a < 8; ++a) put_gradient(B, 3 * a, dx.col(a));
+        double t = 0;  // dT at the Gauss point
+        for (int a = 0; a < 8; ++a)
+          t += 0.125 * (1 + kSign[a][0] * xi) * (1 + kSign[a][1] * eta) * (1 + kSign[a][2] * zeta) * dT[a];
+        fu.noalias() += B.transpose() * sigma_per_dT * (t * det);
+        if (!incompatible) continue;
+        const Eigen::Vector3d dp_nat[3] = {{-2 * xi, 0, 0}, {0, -2 * eta, 0}, {0, 0, -2 * zeta}};
+        Eigen::Matrix<double, 6, 9> Ba = Eigen::Matrix<double, 6, 9>::Zero();
+        for (int k = 0; k < 3; ++k) put_gradient(Ba, 3 * k, Eigen::Vector3d((det0 / det) * (J0inv * dp_nat[k])));
+        Kua.noalias() += (D * B).transpose() * Ba * det;
+        Kaa.noalias() += Ba.transpose() * D * Ba * det;
+        fa.noalias() += Ba.transpose() * sigma_per_dT * (t * det);
+      }
+  if (incompatible) fu.noalias() -= Kua * Kaa.llt().solve(fa);
+  return fu;
+}
+
 }  // namespace egm::fe

@@ -83,7 +83,7 @@ ExtrudedMesh build_extruded_mesh(const Footprint& fp, std::vector<double> xs, st
                                  bool fit_boundary = true);
 
 // --------------------------------------------------------------- elements
-struct IsoMaterial { double E = 0, nu = 0; };
+struct IsoMaterial { double E = 0, nu = 0, alpha = 0; };  // alpha: linear thermal expansion (1/K)
 enum class ElementKind {
   Trilinear,          // standard 8-node hexahedron, 2x2x2 Gauss (locks in bending)
   IncompatibleModes,  // Wilson-Taylor: + 9 internal modes (1 - xi^2 ...), Taylor's J0 correction, condensed
@@ -91,6 +91,11 @@ enum class ElementKind {
 // 24 x 24 stiffness of a hexahedron with nodes x (ordered as element_nodes).
 Eigen::Matrix<double, 24, 24> hex_stiffness(const std::array<Eigen::Vector3d, 8>& x, const IsoMaterial& m,
                                             ElementKind kind);
+// 24 equivalent nodal forces of a free thermal strain alpha dT (1, 1, 1, 0, 0, 0),
+// dT (K) given at the 8 nodes and interpolated trilinearly; K u = f gives the
+// thermal displacement.
+Eigen::Matrix<double, 24, 1> hex_thermal_load(const std::array<Eigen::Vector3d, 8>& x, const IsoMaterial& m,
+                                              const std::array<double, 8>& dT, ElementKind kind);
 
 // ------------------------------------------------------------- assembly
 // DOF d = 3 * node + component. prescribed[d] = NaN: free; else its value.
@@ -172,6 +177,11 @@ struct PanelModel {
   PanelGrid face, back;             // back has no panels for a gear
   std::vector<int> face_cell_panel, back_cell_panel;  // per cell: panel id or -1
   Eigen::SparseMatrix<double> F_face, F_back;
+  // Thermal loads (columns per face panel, on the free DOFs): a temperature
+  // rise of 1 K over the panel's footprint at the face, falling linearly to 0
+  // at depth thermal_depth_m (and 0 beyond), as free thermal strain.
+  double thermal_depth_m = 0;
+  Eigen::SparseMatrix<double> F_thermal;
   // Face panel averages of the normal displacement: (1/A_i) F_face_i^T u.
   Eigen::VectorXd face_panel_average(const Eigen::VectorXd& u_free) const;
   // Free-DOF vector of a full (3 * nodes) one.
@@ -184,9 +194,10 @@ PanelModel gear_model(const Design& d, const StructureOptions& o);
 
 // Assemble, factorize once, and fill K_face (and K_back) by blocked,
 // parallel solves: K_face = A_f^-1 F_f^T X, K_back = A_f^-1 X^T F_b with
-// X = K^-1 F_f (so the back columns need no solves of their own).
+// X = K^-1 F_f (so the back columns need no solves of their own), and
+// K_thermal = A_f^-1 X^T F_thermal likewise (K symmetric).
 struct InfluenceMatrices {
-  Eigen::MatrixXd K_face, K_back;
+  Eigen::MatrixXd K_face, K_back, K_thermal;
   StructureSummary summary;
 };
 InfluenceMatrices compute_influence(const PanelModel& m, const StructureOptions& o,

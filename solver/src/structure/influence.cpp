@@ -26,6 +26,10 @@ bool StructureOptions::IsValid(std::string* e) const {
   if (!(layer_growth > 0 && layer_growth <= 4)) return bad("layer_growth must be in (0, 4]");
   if (rhs_block < 1) return bad("rhs_block must be >= 1");
   if (gear_cells_per_module < 0) return bad("gear_cells_per_module must be >= 0 (0 = element_size_m)");
+  if (!std::isnan(bushing_thermal_depth_m) && !(bushing_thermal_depth_m > 0 && std::isfinite(bushing_thermal_depth_m)))
+    return bad("bushing_thermal_depth_m must be > 0 (or NaN: the bushing thickness)");
+  if (!std::isnan(gear_thermal_depth_m) && !(gear_thermal_depth_m > 0 && std::isfinite(gear_thermal_depth_m)))
+    return bad("gear_thermal_depth_m must be > 0 (or NaN: the gear module)");
   return true;
 }
 
@@ -147,10 +151,45 @@ void fix_in_plane(const ExtrudedMesh& m, const std::vector<int>& plane_nodes, in
   pre[3 * m.node(b, k) + 1] = 0;
 }
 
+// Thermal loads of the face panels: per panel, the temperature rise
+// max(0, 1 - z / depth) under the panel's face cells (through all layers).
+Eigen::SparseMatrix<double> thermal_loads(const ExtrudedMesh& m, const std::vector<IsoMaterial>& materials,
+                                          const DofMap& dofs, const std::vector<int>& cell_panel, int panels,
+                                          double depth) {
+  std::vector<Eigen::Triplet<double>> t;
+  const double z0 = m.zs.front();
+  auto rise = [&](double z) { return std::max(0.0, 1.0 - (z - z0) / depth); };
+  for (int c = 0; c < m.cells(); ++c) {
+    if (cell_panel[c] < 0) continue;
+    for (int k = 0; k < m.layers(); ++k) {
+      if (rise(m.zs[k]) <= 0) break;
+      const std::array<int, 8> nodes = m.element_nodes(c, k);
+      std::array<Eigen::Vector3d, 8> x;
+      std::array<double, 8> dT;
+      for (int a = 0; a < 8; ++a) {
+        x[a] = m.position(nodes[a]);
+        dT[a] = rise(x[a](2));
+      }
+      const IsoMaterial& mat = materials[m.layer_material[k]];
+      if (mat.alpha == 0) continue;
+      const Eigen::Matrix<double, 24, 1> f = hex_thermal_load(x, mat, dT, ElementKind::IncompatibleModes);
+      for (int a = 0; a < 8; ++a)
+        for (int q = 0; q < 3; ++q) {
+          const int fi = dofs.free_index[3 * nodes[a] + q];
+          if (fi >= 0 && f(3 * a + q) != 0) t.emplace_back(fi, cell_panel[c], f(3 * a + q));
+        }
+    }
+  }
+  Eigen::SparseMatrix<double> F(dofs.free, panels);
+  F.setFromTriplets(t.begin(), t.end());
+  return F;
+}
+
 void finish_model(PanelModel& pm, const std::vector<char>& face_cell, bool with_back, double panel) {
   pm.dofs = make_dof_map(pm.prescribed);
   pm.face = make_panels(pm.mesh, face_cell, panel, pm.face_cell_panel);
   pm.F_face = panel_loads(pm.mesh, pm.dofs, pm.face_cell_panel, pm.face.panels(), false);
+  pm.F_thermal = thermal_loads(pm.mesh, pm.materials, pm.dofs, pm.face_cell_panel, pm.face.panels(), pm.thermal_depth_m);
   if (with_back) {
     pm.back = make_panels(pm.mesh, std::vector<char>(pm.mesh.cells(), 1), panel, pm.back_cell_panel);
     pm.F_back = panel_loads(pm.mesh, pm.dofs, pm.back_cell_panel, pm.back.panels(), true);
@@ -193,7 +232,9 @@ PanelModel bushing_model(const Design& d, const StructureOptions& o) {
   const GearPair pair(d.gears);
   PanelModel pm;
   pm.kind = "bushing";
-  pm.materials.push_back({b.materials.front().material.youngs_modulus_pa, b.materials.front().material.poisson_ratio});
+  pm.materials.push_back({b.materials.front().material.youngs_modulus_pa, b.materials.front().material.poisson_ratio,
+                          b.materials.front().material.thermal_expansion_per_k});
+  pm.thermal_depth_m = std::isnan(o.bushing_thermal_depth_m) ? b.thickness_m : o.bushing_thermal_depth_m;
   double t_face = 0;
   for (std::size_t i = 1; i < b.materials.size(); ++i) {
     const MaterialRegion& r = b.materials[i];
@@ -202,7 +243,7 @@ PanelModel bushing_model(const Design& d, const StructureOptions& o) {
       throw std::invalid_argument("bushing face layer thickness must be in (0, thickness)");
     if (t_face > 0) throw std::invalid_argument("at most one bushing face layer");
     t_face = r.thickness_m;
-    pm.materials.push_back({r.material.youngs_modulus_pa, r.material.poisson_ratio});
+    pm.materials.push_back({r.material.youngs_modulus_pa, r.material.poisson_ratio, r.material.thermal_expansion_per_k});
   }
   for (const IsoMaterial& m : pm.materials)
     if (!(m.E > 0) || !(m.nu > -1 && m.nu < 0.5)) throw std::invalid_argument("bushing material needs E > 0 and -1 < nu < 0.5");
@@ -254,7 +295,8 @@ PanelModel gear_model(const Design& d, const StructureOptions& o) {
   const Gear gear(g);
   PanelModel pm;
   pm.kind = "gear";
-  pm.materials.push_back({g.material.youngs_modulus_pa, g.material.poisson_ratio});
+  pm.materials.push_back({g.material.youngs_modulus_pa, g.material.poisson_ratio, g.material.thermal_expansion_per_k});
+  pm.thermal_depth_m = std::isnan(o.gear_thermal_depth_m) ? g.module_m : o.gear_thermal_depth_m;
   int nf = 0;
   // Half the face width, face at z = 0, mid-face plane at z = b / 2.
   std::vector<double> zs = layer_z(0.5 * g.face_width_m, 0, o, &nf);
@@ -308,6 +350,8 @@ InfluenceMatrices compute_influence(const PanelModel& pm, const StructureOptions
   const int mf = pm.face.panels(), mb = pm.back.panels();
   r.K_face.resize(mf, mf);
   r.K_back.resize(mf, mb);
+  const int mt = static_cast<int>(pm.F_thermal.cols());
+  r.K_thermal.resize(mf, mt);
   bool finite = true;
   std::mutex mu;
   solve_columns(chol, pm.F_face, o.rhs_block, o.threads, [&](int j0, const Eigen::MatrixXd& X) {
@@ -317,6 +361,10 @@ InfluenceMatrices compute_influence(const PanelModel& pm, const StructureOptions
     if (mb > 0) {
       const Eigen::MatrixXd BX = pm.F_back.transpose() * X;        // mb x w
       for (int c = 0; c < X.cols(); ++c) r.K_back.row(j0 + c) = BX.col(c).transpose() / pm.face.area_m2[j0 + c];
+    }
+    if (mt > 0) {
+      const Eigen::MatrixXd TX = pm.F_thermal.transpose() * X;     // mt x w
+      for (int c = 0; c < X.cols(); ++c) r.K_thermal.row(j0 + c) = TX.col(c).transpose() / pm.face.area_m2[j0 + c];
     }
   });
   if (!finite) {
@@ -350,14 +398,14 @@ namespace {
 void load_or_build(const std::string& kind, const std::string& key, const StructureOptions& o,
                    fe::PanelModel (*model)(const Design&, const StructureOptions&), const Design& d,
                    PanelGrid* face, PanelGrid* back, Eigen::MatrixXd* K_face, Eigen::MatrixXd* K_back,
-                   StructureSummary* summary) {
+                   Eigen::MatrixXd* K_thermal, StructureSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
   auto finish = [&] {
     summary->wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary->peak_memory_mb = fe::peak_rss_mb();
   };
   const std::string file = structure_cache::file_for(o.cache_dir, kind, key);
-  if (!file.empty() && structure_cache::load(file, key, face, back, K_face, K_back, summary)) {
+  if (!file.empty() && structure_cache::load(file, key, face, back, K_face, K_back, K_thermal, summary)) {
     summary->from_cache = true;
     summary->cache_file = file;
     finish();
@@ -373,10 +421,11 @@ void load_or_build(const std::string& kind, const std::string& key, const Struct
   *back = pm.back;
   *K_face = std::move(im.K_face);
   *K_back = im.K_back.size() ? std::move(im.K_back) : Eigen::MatrixXd(K_face->rows(), 0);
+  *K_thermal = std::move(im.K_thermal);
   finish();
   if (file.empty()) return;
   std::string werr;
-  if (structure_cache::save(file, key, *face, *back, *K_face, *K_back, *summary, &werr)) summary->cache_file = file;
+  if (structure_cache::save(file, key, *face, *back, *K_face, *K_back, *K_thermal, *summary, &werr)) summary->cache_file = file;
   else summary->message = "cache not written: " + werr;
 }
 
@@ -388,7 +437,7 @@ BushingInfluence bushing_influence(const Design& d, const StructureOptions& o) {
   if (!o.IsValid(&err)) { fail(out, "StructureOptions: " + err); return out; }
   try {
     load_or_build("bushing", structure_cache::bushing_key(d, o), o, &fe::bushing_model, d, &out.face, &out.back,
-                  &out.K_face, &out.K_back, &out.summary);
+                  &out.K_face, &out.K_back, &out.K_thermal, &out.summary);
   } catch (const std::exception& e) {
     fail(out, e.what());
   }
@@ -403,7 +452,7 @@ GearInfluence gear_influence(const Design& d, const StructureOptions& o) {
   Eigen::MatrixXd no_K;
   try {
     load_or_build("gear", structure_cache::gear_key(d, o), o, &fe::gear_model, d, &out.face, &no_back, &out.K_face,
-                  &no_K, &out.summary);
+                  &no_K, &out.K_thermal, &out.summary);
   } catch (const std::exception& e) {
     fail(out, e.what());
   }
