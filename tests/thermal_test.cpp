@@ -6,7 +6,10 @@
 
 #include <cmath>
 
+#include <memory>
+
 #include "egm/design_io.hpp"
+#include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
 #include "egm/fixed_gap.hpp"
 #include "egm/thermal.hpp"
@@ -219,4 +222,49 @@ TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
   EXPECT_GT(m.max_film_temperature_k, m.mean_film_temperature_k);
   EXPECT_GT(m.mean_film_temperature_k, op.temperature_k);
   ASSERT_EQ(r.mean_temperature_k[0].size(), r.snapshot.gears[0].problem.h_m.size());
+}
+
+// Thermal deformation (PHYSICS.md §10, seed 2.19) in the full evaluation:
+// the FE thermal influence matrices (coarse mesh) driven by the solids' face
+// temperature rises of the lumped law, bushing and gears, elastically rigid.
+// Compared with: the energy balance (1 %); the lumped law's own bound -- heat
+// flows from the film into the solid, so a face's rise above the bulk,
+// (T - T_w) (L/k) / (h/(6 k_f) + L/k), stays below the hottest film's rise;
+// and the same evaluation without it, which it must change.
+TEST(ThermalEvaluate, ThermalDeformationOfBushingAndGears) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 100e5;
+  op.speed_rad_per_s = 1000 * kPi / 30;
+  ModelOptions o;
+  o.film.cavitation = CavitationModel::None;
+  const Result rigid = evaluate(d, op, o);
+  ASSERT_EQ(rigid.status, EvalStatus::Converged) << rigid.message;
+  StructureOptions so;
+  so.element_size_m = 1.5e-3;
+  so.layers = 4;
+  auto model = std::make_shared<DeformationModel>(d, so);
+  ASSERT_TRUE(model->ok()) << model->report();
+  o.deformation = model;
+  o.elastic = false;
+  const Result r = evaluate(d, op, o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  const Metrics& m = r.metrics;
+  std::printf("  thermal deformation %.3f .. %.3f um; face rise bushing %.2f K, gears %.2f K; film max %.2f C; "
+              "power %.3f W (rigid %.3f W), h_min %.3f um (rigid %.3f um), %d periods\n",
+              m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
+              m.gear_face_rise_max_k, m.max_film_temperature_k - 273.15, m.total_power_w,
+              rigid.metrics.total_power_w, m.h_min_m * 1e6, rigid.metrics.h_min_m * 1e6, r.periods);
+  EXPECT_LT(m.heat_balance_error, 1e-2);
+  EXPECT_LE(m.thermal_deformation_change_m, o.thermal_deformation_tolerance_m);
+  EXPECT_LT(m.thermal_deformation_min_m, 0);  // the hot faces grow towards each other somewhere
+  EXPECT_GT(m.thermal_deformation_max_m - m.thermal_deformation_min_m, 0.05e-6);
+  EXPECT_GT(m.bushing_face_rise_max_k, 0);
+  EXPECT_GT(m.gear_face_rise_max_k, 0);
+  const double film_rise = m.max_film_temperature_k - op.case_temperature();
+  EXPECT_LT(m.bushing_face_rise_max_k, film_rise);
+  EXPECT_LT(m.gear_face_rise_max_k, film_rise);
+  EXPECT_GT(std::abs(m.h_min_m - rigid.metrics.h_min_m), 1e-9);
+  ASSERT_EQ(r.snapshot_thermal_deformation_m[0].size(), r.snapshot.gears[0].problem.h_m.size());
+  EXPECT_EQ(rigid.snapshot_thermal_deformation_m[0].size(), 0u);
 }

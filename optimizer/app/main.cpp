@@ -33,9 +33,11 @@ int main(int argc, char** argv) {
   e->add_flag("--full-film", ev.full_film, "full-film model: smooth surfaces (no flow factors), no asperity contact");
   e->add_flag("--no-contact", ev.no_contact, "switch asperity contact off (keeps the flow factors)");
   e->add_flag("--no-deformation", ev.no_deformation, "fixed gap: rigid surfaces (no FE model); deformation is on by default");
-  e->add_flag("--deformation", ev.deformation, "full evaluation: couple the elastic deformation (experimental, see README)");
+  e->add_flag("--deformation", ev.deformation, "full evaluation: couple the elastic deformation (experimental, see README), and the thermal deformation when thermal is on");
+  e->add_flag("--thermal-deformation", ev.thermal_deformation, "full evaluation: the thermal deformation of bushing and gears alone (FE model; elastically rigid)");
   e->add_option("--steps-per-period", ev.steps_per_period, "march steps per tooth pitch (must divide 32 x 2^refine)")->default_val(16);
   e->add_option("--max-periods", ev.max_periods, "period-map iterations before giving up")->default_val(10);
+  e->add_option("--max-step-iterations", ev.max_step_iterations, "Newton (and EHD) iterations of one implicit step before it is split")->default_val(12);
   e->add_flag("--quiet", ev.quiet, "no progress bar");
   e->add_flag("--isothermal", ev.isothermal, "switch the thermal model off (film at the inlet temperature); thermal is on by default");
   e->add_option("--linear-solver", ev.linear_solver, "cholmod | umfpack | cg")->default_val("cholmod");

@@ -259,12 +259,15 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
   o.contact = !(a.full_film || a.no_contact);
   o.steps_per_period = a.steps_per_period;
   o.max_periods = a.max_periods;
+  o.max_step_iterations = a.max_step_iterations;
   o.thermal = !a.isothermal;
   film_solver_options(a, o.film);
   std::string err;
   if (!o.IsValid(&err)) throw egm::InputError("evaluate: " + err);
   make_dir(a.out_dir);
-  if (a.deformation) o.deformation = deformation_model(d, a.quiet, out);
+  if (a.thermal_deformation && a.isothermal) throw egm::InputError("--thermal-deformation needs the thermal model (drop --isothermal)");
+  if (a.deformation || a.thermal_deformation) o.deformation = deformation_model(d, a.quiet, out);
+  o.elastic = a.deformation;
   ProgressBar bar(!a.quiet);
   o.on_progress = [&](double f, const std::string& label) { bar.update(f, label); };
   const egm::Result r = egm::evaluate(d, op, o);
@@ -278,7 +281,9 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 "periods            %d (period-map residual %.2e), %d film solves, %.2f s\n",
                 d.name.c_str(), (op.outlet_pressure_pa - egm::kAtmosphere_Pa) / 1e5, op.speed_rad_per_s * 30 / egm::kPi,
                 op.temperature_k - 273.15, o.film.flow_factors ? "mixed (average-flow)" : "full-film",
-                o.contact ? "on" : "off", a.cavitation.c_str(), o.deformation ? "on" : "off", o.thermal ? "on" : "off",
+                o.contact ? "on" : "off", a.cavitation.c_str(),
+                !o.deformation ? "off" : (o.elastic && o.thermal) ? "elastic + thermal" : o.elastic ? "elastic" : "thermal",
+                o.thermal ? "on" : "off",
                 egm::to_string(r.status),
                 r.message.empty() ? "" : ": ", r.message.c_str(), r.periods, r.periodic_error, r.film_solves,
                 r.wall_time_in_seconds);
@@ -312,6 +317,14 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                   m.heat_generated_w, m.heat_convected_w, m.heat_to_solids_w, m.heat_balance_error, m.thermal_updates,
                   m.temperature_change_k, r.thermal_time_in_seconds);
     out << b;
+    if (o.deformation && o.thermal) {
+      std::snprintf(b, sizeof b,
+                    "thermal deformation %.3f .. %.3f um over the film (+ opens the gap); face rise above the bulk: "
+                    "bushing max %.2f K, gears max %.2f K; last change %.2g um\n",
+                    m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
+                    m.gear_face_rise_max_k, m.thermal_deformation_change_m * 1e6);
+      out << b;
+    }
   }
   out << "wrote              " << a.out_dir << "/summary.json, history.csv, fields.vtk, {h,p,theta,contact" << (o.thermal ? ",temperature" : "")
       << "}.png and mean_*.png\n";

@@ -125,4 +125,26 @@ void DeformationModel::displacement(const Design& d, const GearPair& pair, const
   }
 }
 
+void DeformationModel::thermal_displacement(const std::array<const GapGrid*, 2>& grids,
+                                            const Eigen::VectorXd& dT_bushing,
+                                            const std::array<Eigen::VectorXd, 2>& dT_gear,
+                                            std::array<std::vector<double>, 2>& u) const {
+  const PanelGrid& F = bushing_.face;
+  const PanelGrid& Gp = gear_.face;
+  const Eigen::VectorXd ub = bushing_.K_thermal * dT_bushing;
+  for (int g = 0; g < 2; ++g) {
+    const GapGrid& gg = *grids[g];
+    const Eigen::VectorXd ug = gear_.K_thermal * dT_gear[g];
+    const StructuredGrid& G = gg.grid;
+    u[g].assign(G.cells(), 0.0);
+    for (int j = 0; j < G.n_eta; ++j)
+      for (int i = 0; i < G.n_xi(); ++i) {
+        const int c = G.index(i, j);
+        if (gg.cell_patch[c] != GapGrid::kFilm) continue;
+        const double r = G.xi_c(i), t = G.eta_c(j);
+        u[g][c] = F.interpolate(ub, gg.centre_bushing_m[c]) + Gp.interpolate(ug, {r * std::cos(t), r * std::sin(t)});
+      }
+  }
+}
+
 }  // namespace egm

@@ -29,6 +29,7 @@ bool ModelOptions::IsValid(std::string* e) const {
   if (!(thermal_tolerance_k > 0)) return bad("thermal_tolerance_k must be > 0");
   if (max_thermal_settling < 1) return bad("max_thermal_settling must be >= 1");
   if (!(thermal_relaxation > 0 && thermal_relaxation <= 1)) return bad("thermal_relaxation must be in (0, 1]");
+  if (!(thermal_deformation_tolerance_m > 0)) return bad("thermal_deformation_tolerance_m must be > 0");
   if (!thermal_options.IsValid(e)) return false;
   return film.IsValid(e);
 }
@@ -201,7 +202,14 @@ class Marcher {
     u_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
     T_.resize(o.steps_per_period);
+    uT_.resize(o.steps_per_period);
+    if (o.deformation && o.thermal && o.thermal_deformation) {
+      qb_sum_ = Eigen::VectorXd::Zero(o.deformation->bushing().face.panels());
+      dTb_ = qb_sum_;
+      for (int g = 0; g < 2; ++g) dTg_[g] = Eigen::VectorXd::Zero(o.deformation->gear().face.panels());
+    }
   }
+  bool thermal_deformation() const { return qb_sum_.size() > 0; }
 
   const StepGeometry& geometry(int step) {
     StepGeometry& sg = steps_[step];
@@ -255,9 +263,11 @@ class Marcher {
       pr.u_eta_m_per_s.resize(n);
       const double wg = pair_.angular_velocity(g, omega_);
       const bool def = o_.deformation && u_[step][g].size() == static_cast<std::size_t>(n);
+      const bool tdef = uT_[step][g].size() == static_cast<std::size_t>(n);
       for (int c = 0; c < n; ++c) {
         const auto& M = sg.modes[g];
-        pr.h_m[c] = M[0][c] * h[0] + M[1][c] * h[1] + M[2][c] * h[2] + sg.shape_h[g][c] + (def ? u_[step][g][c] : 0.0);
+        pr.h_m[c] = M[0][c] * h[0] + M[1][c] * h[1] + M[2][c] * h[2] + sg.shape_h[g][c] + (def ? u_[step][g][c] : 0.0) +
+                    (tdef ? uT_[step][g][c] : 0.0);
         pr.dhdt_m_per_s[c] = M[0][c] * r[0] + M[1][c] * r[1] + M[2][c] * r[2] + sg.shape_dhdt[g][c];
         pr.u_eta_m_per_s[c] = wg * gg.grid.xi_c(c % gg.grid.n_xi());
       }
@@ -305,7 +315,7 @@ class Marcher {
     }
     E.h_avg = hsum / asum;
     E.contact_area /= asum;
-    if (o_.deformation) {  // EHD: update this step's deformation from the new pressures (relaxed)
+    if (o_.deformation && o_.elastic) {  // EHD: update this step's deformation from the new pressures (relaxed)
       std::array<std::vector<double>, 2> un;
       o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&E.film[0].p_pa, &E.film[1].p_pa}, op_, un);
       E.deformation_change = 0;
@@ -373,6 +383,8 @@ class Marcher {
       const ThermalProblem tp = make_gap_thermal_problem(d_, op_, pr, E.film[g], o_.film, heat.empty() ? nullptr : &heat,
                                                          o_.thermal_options);
       out[g] = solve_film_temperature(tp, o_.thermal_options);
+      bushing_conductance_ = tp.bushing_conductance_w_per_m2k;
+      gear_conductance_ = tp.gear_conductance_w_per_m2k;
       if (!out[g].ok()) { ok = false; *msg = std::string(g == 0 ? "drive" : "driven") + " gear thermal: " + out[g].message; }
     }
     thermal_time_ += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -396,6 +408,98 @@ class Marcher {
     return dT;
   }
   double thermal_time() const { return thermal_time_; }
+  // The unrelaxed change set_temperature(step, T) would make, cell by cell
+  // (film cells, in its order), appended to r.
+  void append_temperature_change(int step, const std::array<ThermalSolution, 2>& T, std::vector<double>* r) {
+    for (int g = 0; g < 2; ++g) {
+      const GapGrid& gg = *geometry(step).gg[g];
+      const std::vector<double>& cur = T_[step][g];
+      for (std::size_t c = 0; c < gg.cell_patch.size(); ++c) {
+        if (gg.cell_patch[c] != kFilmCell || !std::isfinite(T[g].temperature_k[c])) continue;
+        r->push_back(T[g].temperature_k[c] - (cur.size() == gg.cell_patch.size() ? cur[c] : op_.temperature_k));
+      }
+    }
+  }
+
+  // Thermal deformation: heat fluxes into the solids of the steps of one
+  // update round, then the new face temperature rises and displacements.
+  void add_solid_heat(const StepEval& E, int step, const std::array<ThermalSolution, 2>& T) {
+    if (!thermal_deformation()) return;
+    const PanelGrid& F = o_.deformation->bushing().face;
+    for (int g = 0; g < 2; ++g) {
+      const GapGrid& gg = *geometry(step).gg[g];
+      const StructuredGrid& G = gg.grid;
+      if (qg_sum_[g].size() != static_cast<std::size_t>(G.n_xi())) {
+        qg_sum_[g].assign(G.n_xi(), 0.0);
+        ag_sum_[g].assign(G.n_xi(), 0.0);
+      }
+      for (int c = 0; c < G.cells(); ++c) {
+        const int pch = gg.cell_patch[c];
+        const bool film = pch == kFilmCell;
+        // gear material: film cells and those under the grooves (no film heat there)
+        if (!film && !(pch >= 0 && gg.patches[pch].kind == PatchKind::Groove)) continue;
+        const int i = c % G.n_xi();
+        const double A = film ? E.problem[g].film_area(c) : G.area(i);
+        ag_sum_[g][i] += A;
+        if (!film) continue;
+        if (std::isfinite(T[g].gear_heat_flux_w_per_m2[c])) qg_sum_[g][i] += T[g].gear_heat_flux_w_per_m2[c] * A;
+        const int k = F.locate(gg.centre_bushing_m[c]);
+        if (k >= 0 && std::isfinite(T[g].bushing_heat_flux_w_per_m2[c])) qb_sum_[k] += T[g].bushing_heat_flux_w_per_m2[c] * A;
+      }
+    }
+    ++heat_steps_;
+  }
+  // Face temperature rises from the accumulated fluxes (relaxed), the
+  // displacements at every step; returns the largest change of a cell's
+  // thermal displacement (m). Resets the accumulators.
+  double update_thermal_deformation(double relax, Metrics* m, double* closure = nullptr) {
+    if (closure) *closure = 0;
+    if (!thermal_deformation() || heat_steps_ == 0) return 0;
+    const PanelGrid& F = o_.deformation->bushing().face;
+    const PanelGrid& Gp = o_.deformation->gear().face;
+    const double kb = bushing_conductance_ > 0 ? 1 / bushing_conductance_ : 0.0;
+    const double kg = gear_conductance_ > 0 ? 1 / gear_conductance_ : 0.0;
+    m->bushing_face_rise_max_k = m->gear_face_rise_max_k = 0;
+    for (int k = 0; k < F.panels(); ++k) {
+      const double rise = qb_sum_[k] / (F.area_m2[k] * heat_steps_) * kb;
+      dTb_[k] += relax * (rise - dTb_[k]);
+      m->bushing_face_rise_max_k = std::max(m->bushing_face_rise_max_k, dTb_[k]);
+    }
+    for (int g = 0; g < 2; ++g) {
+      const StructuredGrid& G = geometry(0).gg[g]->grid;
+      std::vector<double> ring(G.n_xi(), 0.0);
+      for (int i = 0; i < G.n_xi(); ++i)
+        if (i < static_cast<int>(ag_sum_[g].size()) && ag_sum_[g][i] > 0) ring[i] = qg_sum_[g][i] / ag_sum_[g][i] * kg;
+      for (int k = 0; k < Gp.panels(); ++k) {
+        const double r = Gp.centre_m[k].norm();
+        const auto it = std::upper_bound(G.xi_faces.begin(), G.xi_faces.end(), r);
+        const int i = std::clamp(static_cast<int>(it - G.xi_faces.begin()) - 1, 0, G.n_xi() - 1);
+        dTg_[g][k] += relax * (ring[i] - dTg_[g][k]);
+        m->gear_face_rise_max_k = std::max(m->gear_face_rise_max_k, dTg_[g][k]);
+      }
+      qg_sum_[g].assign(qg_sum_[g].size(), 0.0);
+      ag_sum_[g].assign(ag_sum_[g].size(), 0.0);
+    }
+    qb_sum_.setZero();
+    heat_steps_ = 0;
+    double change = 0;
+    for (int s = 0; s < o_.steps_per_period; ++s) {
+      const StepGeometry& sg = geometry(s);
+      std::array<std::vector<double>, 2> un;
+      o_.deformation->thermal_displacement({sg.gg[0].get(), sg.gg[1].get()}, dTb_, dTg_, un);
+      for (int g = 0; g < 2; ++g) {
+        for (std::size_t c = 0; c < un[g].size(); ++c) {
+          const double du = un[g][c] - (uT_[s][g].empty() ? 0.0 : uT_[s][g][c]);
+          change = std::max(change, std::abs(du));
+          if (closure && geometry(s).gg[g]->cell_patch[c] == kFilmCell) *closure = std::max(*closure, -du);
+        }
+        uT_[s][g] = std::move(un[g]);
+      }
+    }
+    m->thermal_deformation_change_m = change;
+    return change;
+  }
+  const std::vector<double>& thermal_deformation_at(int step, int g) const { return uT_[step][g]; }
   // Step `to`'s temperature from step `from`'s, turned with the gear: a
   // bushing-fixed field seen from the gear frame moves against the rotation
   // by the cells the gear turns between the two steps.
@@ -442,6 +546,14 @@ class Marcher {
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
   std::vector<std::array<std::vector<double>, 2>> T_;  // film temperature per step of the period (thermal)
   double thermal_time_ = 0;
+  // thermal deformation: per step displacements; the fluxes of the current
+  // round (bushing face panels, W; gear rings, W and m^2); face rises (K)
+  std::vector<std::array<std::vector<double>, 2>> uT_;
+  Eigen::VectorXd qb_sum_, dTb_;
+  std::array<std::vector<double>, 2> qg_sum_, ag_sum_;
+  std::array<Eigen::VectorXd, 2> dTg_;
+  int heat_steps_ = 0;
+  double bushing_conductance_ = 0, gear_conductance_ = 0;
   int film_solves_ = 0;
 };
 
@@ -467,6 +579,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     int halvings = 0;
     Vec3 last_period_G = Vec3::Zero();  // h_end - h_start of the last period marched
     double thermal_omega = 1.0, last_dT = std::numeric_limits<double>::infinity();
+    std::vector<double> aitken_r;  // the last period's temperature changes (Aitken)
     std::vector<StepRecord> period;
     StepEval E;
     // Phase 1: the period-averaged quasi-static equilibrium (rates zero) on a
@@ -540,7 +653,15 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       std::string msg;
       if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) { dT = 0; break; }  // the march reports what fails
       dT = std::max(dT, M.set_temperature(s, Ts, round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation)));
+      M.add_solid_heat(Es, s, Ts);
     }
+    // a new thermal shape closes the gap in places: start the next settling
+    // from the bushing lifted by the largest closure (no cell thinner than
+    // before), and let the settling close it again
+    double closure = 0;
+    M.update_thermal_deformation(round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation), &res.metrics, &closure);
+    h += Vec3::Constant(closure);
+    h_start = h;
     res.metrics.thermal_updates++;
     res.metrics.temperature_change_k = dT;
     if (o.on_progress) o.on_progress(0.2, "thermal settling, change " + std::to_string(dT) + " K");
@@ -612,6 +733,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
           res.wall_time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
           return res;
         }
+        if (o.thermal) M.add_solid_heat(E, s, period_T[s]);
         // backward Euler R(h1, (h1 - h0)/dt) = 0  =>  dh1/dh0 = J^-1 C / dt
         {
           const Mat3 J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
@@ -761,18 +883,35 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       if (!step.allFinite()) step = G;  // plain march
       res.periodic_error = std::max(G.lpNorm<Eigen::Infinity>(), step.lpNorm<Eigen::Infinity>()) / hbar;
       // once per period: the temperatures of this period's films for the next
-      double dT = 0;
+      double dT = 0, dU = 0;
       if (o.thermal) {
         // Adaptive relaxation: the full update while the temperature changes
         // contract, halved (down to o.thermal_relaxation) when they stop
         // shrinking, i.e. when the coupling starts to overshoot.
+        // Aitken's dynamic relaxation of the fixed point T = F(T) over the
+        // periods (Irons & Tuck 1969; Kuettler & Wall 2008): with r_n = F(T_n) - T_n,
+        // omega_n = -omega_{n-1} r_{n-1}.(r_n - r_{n-1}) / |r_n - r_{n-1}|^2,
+        // clipped to [thermal_relaxation / 2, 1]; the first update is a full one.
+        std::vector<double> r;
+        for (int s = 0; s < nsteps; ++s) M.append_temperature_change(s, period_T[s], &r);
+        if (aitken_r.size() == r.size() && !r.empty()) {
+          double num = 0, den = 0;
+          for (std::size_t k = 0; k < r.size(); ++k) {
+            const double dr = r[k] - aitken_r[k];
+            num += aitken_r[k] * dr;
+            den += dr * dr;
+          }
+          if (den > 0) thermal_omega = std::clamp(-thermal_omega * num / den, 0.5 * o.thermal_relaxation, 1.0);
+        }
+        aitken_r = std::move(r);
         for (int s = 0; s < nsteps; ++s) dT = std::max(dT, M.set_temperature(s, period_T[s], thermal_omega));
-        if (dT > 0.7 * last_dT) thermal_omega = std::max(o.thermal_relaxation, 0.5 * thermal_omega);
+        dU = M.update_thermal_deformation(thermal_omega, &res.metrics);
         last_dT = dT;
         res.metrics.thermal_updates++;
         res.metrics.temperature_change_k = dT;
       }
-      if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k) {
+      if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k &&
+          dU <= o.thermal_deformation_tolerance_m) {
         res.status = EvalStatus::Converged;
         break;
       }
@@ -844,6 +983,22 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     if (m.heat_generated_w > 0)
       m.heat_balance_error = std::abs(m.heat_generated_w - m.heat_convected_w - m.heat_to_solids_w) / m.heat_generated_w;
     res.thermal_time_in_seconds = M.thermal_time();
+    if (M.thermal_deformation()) {
+      m.thermal_deformation_min_m = std::numeric_limits<double>::infinity();
+      m.thermal_deformation_max_m = -m.thermal_deformation_min_m;
+      for (int s = 0; s < nsteps; ++s)
+        for (int g = 0; g < 2; ++g) {
+          const std::vector<double>& u = M.thermal_deformation_at(s, g);
+          const std::vector<int>& patch = M.step_geometry(s).gg[g]->cell_patch;
+          for (std::size_t c = 0; c < u.size(); ++c)
+            if (patch[c] == kFilmCell) {
+              m.thermal_deformation_min_m = std::min(m.thermal_deformation_min_m, u[c]);
+              m.thermal_deformation_max_m = std::max(m.thermal_deformation_max_m, u[c]);
+            }
+        }
+      if (!std::isfinite(m.thermal_deformation_min_m)) m.thermal_deformation_min_m = m.thermal_deformation_max_m = 0;
+      for (int g = 0; g < 2; ++g) res.snapshot_thermal_deformation_m[g] = M.thermal_deformation_at(nsteps - 1, g);
+    }
     m.total_power_w = m.shear_power_w + m.leakage_power_w;
     m.machine_total_power_w = m.total_power_w * d.interfaces;
     m.machine_drain_leakage_m3_per_s = m.drain_leakage_m3_per_s * d.interfaces;

@@ -23,8 +23,10 @@ struct EvaluateArgs {
   bool no_contact = false;
   bool no_deformation = false;    // fixed gap: deformation is on unless this
   bool deformation = false;       // full evaluation: deformation only with this (experimental)
+  bool thermal_deformation = false;  // full evaluation: thermal deformation only (FE model, elastically rigid)
   int steps_per_period = 16;
   int max_periods = 10;
+  int max_step_iterations = 12;
   bool isothermal = false;  // thermal model off (it is on by default)
   bool quiet = false;  // no progress bar
 };

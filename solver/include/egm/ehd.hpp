@@ -38,6 +38,15 @@ class DeformationModel {
                     const std::array<const std::vector<double>*, 2>& p_cells, const OperatingCondition& op,
                     std::array<std::vector<double>, 2>& u_m) const;
 
+  // Thermal displacement (m, positive opens the gap) at every film cell of
+  // both gears' grids through the thermal influence matrices (K_thermal):
+  // dT_bushing per bushing face panel, dT_gear[g] per gear face panel (gear
+  // frame), the face temperature rises (K) above the solids' bulk, each
+  // falling linearly into the solid over StructureOptions' thermal depth.
+  void thermal_displacement(const std::array<const GapGrid*, 2>& grids,
+                            const Eigen::VectorXd& dT_bushing, const std::array<Eigen::VectorXd, 2>& dT_gear,
+                            std::array<std::vector<double>, 2>& u_m) const;
+
  private:
   BushingInfluence bushing_;
   GearInfluence gear_;

@@ -35,6 +35,15 @@ struct ModelOptions {
   // Elastic deformation through this model's influence matrices (null =
   // rigid): h = h_rigid + h_shape + u(p), iterated inside each step's Newton.
   std::shared_ptr<const DeformationModel> deformation;
+  // With a deformation model: the elastic part (the EHD iteration above) and
+  // the thermal part (with thermal on: the solids' face temperature rise of
+  // the lumped law of egm/thermal.hpp, q L / k above the bulk, falling
+  // linearly over L into the solid, through the thermal influence matrices;
+  // updated with the temperatures, once per period, from the period average
+  // of the heat fluxes -- in the bushing frame for the bushing, over the
+  // revolution (rings) for the gears; h = h_rigid + h_shape + u(p) + u_T).
+  bool elastic = true;
+  bool thermal_deformation = true;
   double ehd_relaxation = 0.6;
   double ehd_tolerance_m = 2e-9;        // a step is converged when u changes less than this
   // March steps per period (one tooth pitch, 360/z degrees). Must divide the
@@ -52,16 +61,24 @@ struct ModelOptions {
   // period has its own film temperature field (on that step's grid), used by
   // the film solve (viscosity, density per cell). It is updated from the
   // energy equation once per march period, from that period's films (the seed:
-  // once per revolution), and before the march by a few quasi-static rounds
-  // (settle the bushing, solve the temperatures at every step, settle again).
-  // The periodic steady state also needs the temperature change between two
-  // periods below thermal_tolerance_k. Off (isothermal): every cell at the
-  // operating condition's temperature.
+  // once per revolution), relaxed by Aitken's dynamic factor across the
+  // periods (first update full), and before the march by quasi-static rounds
+  // (settle the bushing, solve the temperatures, settle again). One round is
+  // the default: the quasi-static state's hot spots (no squeeze) are not the
+  // periodic state's, and further rounds cost more than the march's updates
+  // (Case 1B, 200 bar, 2000 rpm: 332 film solves with 1 round, 364 with 6,
+  // the same metrics to 0.05 %). The periodic steady state also needs the
+  // temperature change between two periods below thermal_tolerance_k (and,
+  // with thermal deformation, its change below thermal_deformation_tolerance_m).
+  // Off (isothermal): every cell at the operating condition's temperature.
   bool thermal = true;
   ThermalOptions thermal_options;
   double thermal_tolerance_k = 0.5;     // max change of a film cell's temperature between updates
-  int max_thermal_settling = 6;         // quasi-static rounds before the march
-  double thermal_relaxation = 0.5;      // of the once-per-period update (the coupling overshoots at high load otherwise), (0, 1]
+  int max_thermal_settling = 1;         // quasi-static rounds before the march
+  // Relaxation of the quasi-static rounds after the first (sqrt of it), and
+  // half of it is the floor of the Aitken factor of the periodic updates; (0, 1].
+  double thermal_relaxation = 0.5;
+  double thermal_deformation_tolerance_m = 2e-8;  // 20 nm (0.1 K of face rise moves ~20 nm)
     // Progress callback: fraction in [0, 1] and a short label; may be empty.
   std::function<void(double, const std::string&)> on_progress;
   bool IsValid(std::string* error) const;
@@ -109,6 +126,12 @@ struct Metrics {                        // over the last period; per interface u
   double max_film_temperature_k = 0, mean_film_temperature_k = 0;
   double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0, heat_balance_error = 0;
   double temperature_change_k = 0;      // last update: max change of a cell's temperature
+  // Thermal deformation (0 without it): over the film cells of the last
+  // period (m, positive opens the gap); the solids' largest face temperature
+  // rise above their bulk (K); the last update's largest change (m).
+  double thermal_deformation_min_m = 0, thermal_deformation_max_m = 0;
+  double bushing_face_rise_max_k = 0, gear_face_rise_max_k = 0;
+  double thermal_deformation_change_m = 0;
   int thermal_updates = 0;              // energy-equation rounds (settling + periods)
 };
 
@@ -132,6 +155,7 @@ struct Result {
   // (NaN if never film); p over all passages (film, tooth spaces, grooves).
   std::array<std::vector<double>, 2> mean_h_m, mean_p_pa, mean_contact_pa, mean_theta;
   std::array<std::vector<double>, 2> mean_temperature_k;  // film passages, thermal only (else empty)
+  std::array<std::vector<double>, 2> snapshot_thermal_deformation_m;  // at the snapshot step (film cells; else empty)
   double thermal_time_in_seconds = 0;   // energy-equation solves
 };
 

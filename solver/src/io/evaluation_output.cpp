@@ -69,7 +69,13 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                   {"heat_balance_error", m.heat_balance_error},
                   {"temperature_change_k", m.temperature_change_k},
                   {"updates", m.thermal_updates},
-                  {"thermal_time_s", r.thermal_time_in_seconds}};
+                  {"thermal_time_s", r.thermal_time_in_seconds},
+                  {"thermal_deformation", {{"on", o.thermal && o.deformation && o.thermal_deformation},
+                                           {"min_um", m.thermal_deformation_min_m * 1e6},
+                                           {"max_um", m.thermal_deformation_max_m * 1e6},
+                                           {"bushing_face_rise_max_k", m.bushing_face_rise_max_k},
+                                           {"gear_face_rise_max_k", m.gear_face_rise_max_k},
+                                           {"last_change_um", m.thermal_deformation_change_m * 1e6}}}};
   return j.dump(2);
 }
 
@@ -151,6 +157,20 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     fields.push_back(mtf);
     write_field_png(dir + "/temperature.png", d, pair, grids, tf, "film temperature", "T [C]", 1.0);
     write_field_png(dir + "/mean_temperature.png", d, pair, grids, mtf, "period-averaged film temperature", "T [C]", 1.0);
+  }
+  if (r.snapshot_thermal_deformation_m[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
+      r.snapshot_thermal_deformation_m[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
+    CellField uf{"thermal_deformation_um", {}};
+    for (int g = 0; g < 2; ++g) {
+      const GearGapResult& G = r.snapshot.gears[g];
+      std::vector<double> u(G.problem.h_m.size(), nan);
+      for (std::size_t c = 0; c < u.size(); ++c)
+        if (G.problem.cell_patch[c] == kFilmCell) u[c] = r.snapshot_thermal_deformation_m[g][c] * 1e6;
+      uf.per_gear.push_back(u);
+    }
+    fields.push_back(uf);
+    write_field_png(dir + "/thermal_deformation.png", d, pair, grids, uf, "thermal deformation (+ opens the gap)",
+                    "u_T [um]", 1.0);
   }
   write_gap_vtk(dir + "/fields.vtk", grids, fields);
   write_field_png(dir + "/h.png", d, pair, grids, h, "film thickness", "h [um]", 1.0);
