@@ -8,6 +8,7 @@
 #include <tbb/global_control.h>
 
 #include "egm/design_io.hpp"
+#include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
 #include "egm/fixed_gap.hpp"
 
@@ -55,7 +56,40 @@ void BM_FullEvaluation(benchmark::State& st) {
 }
 BENCHMARK(BM_FullEvaluation)
     ->Args({0, 0, 100, 1000})->Args({1, 0, 100, 1000})->Args({0, 1, 100, 1000})->Args({1, 1, 100, 1000})
+    ->Args({0, 1, 200, 2000})->Args({1, 1, 200, 2000})
     ->ArgNames({"thermal", "jfo", "bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
+
+// The thermal evaluation with the thermal deformation of bushing and gears
+// (default FE resolution, influence matrices from the cache; the first run
+// builds them, outside the timing), elastically rigid: Case 1B.
+void BM_ThermalDeformationEvaluation(benchmark::State& st) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  egm::StructureOptions so;
+  so.cache_dir = egm::default_structure_cache_dir();
+  auto model = std::make_shared<egm::DeformationModel>(d, so);
+  if (!model->ok()) { st.SkipWithError(model->report().c_str()); return; }
+  egm::ModelOptions o;
+  o.film.cavitation = st.range(2) ? egm::CavitationModel::MassConserving : egm::CavitationModel::None;
+  o.deformation = model;
+  o.elastic = false;
+  egm::Result r;
+  for (auto _ : st) {
+    r = egm::evaluate(d, op_at(static_cast<double>(st.range(0)), static_cast<double>(st.range(1))), o);
+    const double power = r.metrics.total_power_w;
+    benchmark::DoNotOptimize(power);
+  }
+  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
+  const egm::Metrics& m = r.metrics;
+  st.counters["periods"] = r.periods;
+  st.counters["film_solves"] = r.film_solves;
+  st.counters["P_W"] = m.total_power_w;
+  st.counters["hmin_um"] = m.h_min_m * 1e6;
+  st.counters["uT_min_um"] = m.thermal_deformation_min_m * 1e6;
+  st.counters["uT_max_um"] = m.thermal_deformation_max_m * 1e6;
+  st.counters["peak_rss_MB"] = peak_rss_mb();
+}
+BENCHMARK(BM_ThermalDeformationEvaluation)->Args({100, 1000, 0})->Args({100, 1000, 1})->ArgNames({"bar", "rpm", "jfo"})->Unit(benchmark::kSecond)->Iterations(1);
 
 // Case 1A at 0.4 p_ref, 300 rpm, tilted gap 0.8/6/3 um (cavitates ~6 %).
 void BM_CavitatingFilm(benchmark::State& st) {

@@ -452,18 +452,20 @@ class Marcher {
   // Face temperature rises from the accumulated fluxes (relaxed), the
   // displacements at every step; returns the largest change of a cell's
   // thermal displacement (m). Resets the accumulators.
-  double update_thermal_deformation(double relax, Metrics* m, double* closure = nullptr) {
+  // With apply false: only the change the update would make (unrelaxed), nothing changed.
+  double update_thermal_deformation(double relax, Metrics* m, double* closure = nullptr, bool apply = true) {
     if (closure) *closure = 0;
     if (!thermal_deformation() || heat_steps_ == 0) return 0;
+    if (!apply) relax = 1;
     const PanelGrid& F = o_.deformation->bushing().face;
     const PanelGrid& Gp = o_.deformation->gear().face;
     const double kb = bushing_conductance_ > 0 ? 1 / bushing_conductance_ : 0.0;
     const double kg = gear_conductance_ > 0 ? 1 / gear_conductance_ : 0.0;
-    m->bushing_face_rise_max_k = m->gear_face_rise_max_k = 0;
+    Eigen::VectorXd nb = dTb_;
+    std::array<Eigen::VectorXd, 2> ng = dTg_;
     for (int k = 0; k < F.panels(); ++k) {
       const double rise = qb_sum_[k] / (F.area_m2[k] * heat_steps_) * kb;
-      dTb_[k] += relax * (rise - dTb_[k]);
-      m->bushing_face_rise_max_k = std::max(m->bushing_face_rise_max_k, dTb_[k]);
+      nb[k] += relax * (rise - nb[k]);
     }
     for (int g = 0; g < 2; ++g) {
       const StructuredGrid& G = geometry(0).gg[g]->grid;
@@ -474,8 +476,7 @@ class Marcher {
         const double r = Gp.centre_m[k].norm();
         const auto it = std::upper_bound(G.xi_faces.begin(), G.xi_faces.end(), r);
         const int i = std::clamp(static_cast<int>(it - G.xi_faces.begin()) - 1, 0, G.n_xi() - 1);
-        dTg_[g][k] += relax * (ring[i] - dTg_[g][k]);
-        m->gear_face_rise_max_k = std::max(m->gear_face_rise_max_k, dTg_[g][k]);
+        ng[g][k] += relax * (ring[i] - ng[g][k]);
       }
       qg_sum_[g].assign(qg_sum_[g].size(), 0.0);
       ag_sum_[g].assign(ag_sum_[g].size(), 0.0);
@@ -486,16 +487,21 @@ class Marcher {
     for (int s = 0; s < o_.steps_per_period; ++s) {
       const StepGeometry& sg = geometry(s);
       std::array<std::vector<double>, 2> un;
-      o_.deformation->thermal_displacement({sg.gg[0].get(), sg.gg[1].get()}, dTb_, dTg_, un);
+      o_.deformation->thermal_displacement({sg.gg[0].get(), sg.gg[1].get()}, nb, ng, un);
       for (int g = 0; g < 2; ++g) {
         for (std::size_t c = 0; c < un[g].size(); ++c) {
           const double du = un[g][c] - (uT_[s][g].empty() ? 0.0 : uT_[s][g][c]);
           change = std::max(change, std::abs(du));
           if (closure && geometry(s).gg[g]->cell_patch[c] == kFilmCell) *closure = std::max(*closure, -du);
         }
-        uT_[s][g] = std::move(un[g]);
+        if (apply) uT_[s][g] = std::move(un[g]);
       }
     }
+    if (!apply) return change;
+    dTb_ = nb;
+    dTg_ = ng;
+    m->bushing_face_rise_max_k = dTb_.size() ? dTb_.maxCoeff() : 0.0;
+    m->gear_face_rise_max_k = std::max(dTg_[0].size() ? dTg_[0].maxCoeff() : 0.0, dTg_[1].size() ? dTg_[1].maxCoeff() : 0.0);
     m->thermal_deformation_change_m = change;
     return change;
   }
@@ -580,6 +586,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     Vec3 last_period_G = Vec3::Zero();  // h_end - h_start of the last period marched
     double thermal_omega = 1.0, last_dT = std::numeric_limits<double>::infinity();
     std::vector<double> aitken_r;  // the last period's temperature changes (Aitken)
+    bool thermal_frozen = false;
     std::vector<StepRecord> period;
     StepEval E;
     // Phase 1: the period-averaged quasi-static equilibrium (rates zero) on a
@@ -892,8 +899,20 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         // periods (Irons & Tuck 1969; Kuettler & Wall 2008): with r_n = F(T_n) - T_n,
         // omega_n = -omega_{n-1} r_{n-1}.(r_n - r_{n-1}) / |r_n - r_{n-1}|^2,
         // clipped to [thermal_relaxation / 2, 1]; the first update is a full one.
+        // Once the temperatures (and the thermal shape) hold still they are
+        // frozen, so that the period-map Newton converges on a fixed map; a
+        // frozen field is still checked every period against that period's
+        // films (the unrelaxed change must stay within the tolerances), and
+        // thawed if it moved.
         std::vector<double> r;
         for (int s = 0; s < nsteps; ++s) M.append_temperature_change(s, period_T[s], &r);
+        for (double v : r) dT = std::max(dT, std::abs(v));
+        if (thermal_frozen) {
+          dU = M.update_thermal_deformation(1.0, &res.metrics, nullptr, false);
+          if (dT > o.thermal_tolerance_k || dU > o.thermal_deformation_tolerance_m) thermal_frozen = false;
+        }
+        if (!thermal_frozen) {
+        dT = 0;
         if (aitken_r.size() == r.size() && !r.empty()) {
           double num = 0, den = 0;
           for (std::size_t k = 0; k < r.size(); ++k) {
@@ -906,6 +925,8 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         aitken_r = std::move(r);
         for (int s = 0; s < nsteps; ++s) dT = std::max(dT, M.set_temperature(s, period_T[s], thermal_omega));
         dU = M.update_thermal_deformation(thermal_omega, &res.metrics);
+        thermal_frozen = dT <= o.thermal_tolerance_k && dU <= o.thermal_deformation_tolerance_m;
+        }
         last_dT = dT;
         res.metrics.thermal_updates++;
         res.metrics.temperature_change_k = dT;
