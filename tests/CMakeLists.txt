@@ -1,10 +1,10 @@
 # One executable per *_test.cpp, registered with ctest through egm_add_test.
 include(GoogleTest)
-# Executables whose tests are whole studies through the command line and take
-# minutes under ASan + UBSan (optimize_cli_test: 5 and 10 min there, against
-# 10-30 s in Release): labelled "sanitizer_slow", which scripts/quality.sh
+# Executables whose tests take minutes under ASan + UBSan (optimize_cli_test,
+# whole studies through the command line: 5 and 10 min there, against 10-30 s
+# in Release; tehd_test, the whole TEHD model on Case 1B): labelled "sanitizer_slow", which scripts/quality.sh
 # leaves out; the Release suite still runs them.
-set(EGM_SANITIZER_SLOW_TESTS optimize_cli_test)
+set(EGM_SANITIZER_SLOW_TESTS optimize_cli_test tehd_test)
 function(egm_add_test src)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -1,0 +1,50 @@
+// The whole model at once (PHYSICS.md §4-§13): mixed film with flow factors,
+// JFO cavitation, asperity contact, elastic deformation of bushing and gears
+// (EHD iteration in every implicit step), thermal film with the solids'
+// thermal deformation -- the full evaluation of Case 1B at 100 bar,
+// 1000 rpm, at the default FE resolution (built here, no cache). Compared
+// with: its own convergence criteria (periodic state, temperatures and
+// thermal shape still), the energy balance (1 %, the issue's), and the
+// rigid evaluation: face pressure bends the bushing away from the gears, so
+// the largest gap must grow.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "egm/design_io.hpp"
+#include "egm/ehd.hpp"
+#include "egm/evaluate.hpp"
+
+using namespace egm;
+
+TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 100e5;
+  op.speed_rad_per_s = 1000 * kPi / 30;
+  ModelOptions o;
+  o.film.cavitation = CavitationModel::MassConserving;
+  const Result rigid = evaluate(d, op, o);
+  ASSERT_EQ(rigid.status, EvalStatus::Converged) << rigid.message;
+  StructureOptions so;  // the default FE resolution (on the coarse test mesh, 1.5 mm x 4 layers, a film closes in period 1)
+  auto model = std::make_shared<DeformationModel>(d, so);
+  ASSERT_TRUE(model->ok()) << model->report();
+  o.deformation = model;
+  ASSERT_TRUE(o.elastic && o.thermal && o.thermal_deformation);  // all on
+  const Result r = evaluate(d, op, o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  const Metrics& m = r.metrics;
+  std::printf("  TEHD: %d periods, %d film solves, %.1f s; power %.3f W (rigid %.3f W); h min/max %.3f / %.3f um "
+              "(rigid %.3f / %.3f um); film T max %.2f C; thermal deformation %.3f .. %.3f um\n",
+              r.periods, r.film_solves, r.wall_time_in_seconds, m.total_power_w, rigid.metrics.total_power_w,
+              m.h_min_m * 1e6, m.h_max_m * 1e6, rigid.metrics.h_min_m * 1e6, rigid.metrics.h_max_m * 1e6,
+              m.max_film_temperature_k - 273.15, m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6);
+  EXPECT_LE(r.periodic_error, o.periodic_tolerance);
+  EXPECT_LE(m.temperature_change_k, o.thermal_tolerance_k);
+  EXPECT_LE(m.thermal_deformation_change_m, o.thermal_deformation_tolerance_m);
+  EXPECT_LT(m.heat_balance_error, 1e-2);
+  EXPECT_GT(m.h_max_m, rigid.metrics.h_max_m + 1e-6);
+  EXPECT_GT(m.h_min_m, 0);
+  EXPECT_NE(m.thermal_deformation_min_m, 0);
+}
