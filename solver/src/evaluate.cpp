@@ -584,7 +584,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     Vec3 accepted_start = Vec3::Zero(), accepted_step = Vec3::Zero();
     int halvings = 0;
     Vec3 last_period_G = Vec3::Zero();  // h_end - h_start of the last period marched
-    double thermal_omega = 1.0, last_dT = std::numeric_limits<double>::infinity();
+    double thermal_omega = std::sqrt(o.thermal_relaxation), last_dT = std::numeric_limits<double>::infinity();
     std::vector<double> aitken_r;  // the last period's temperature changes (Aitken)
     bool thermal_frozen = false;
     std::vector<StepRecord> period;
@@ -898,7 +898,9 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         // Aitken's dynamic relaxation of the fixed point T = F(T) over the
         // periods (Irons & Tuck 1969; Kuettler & Wall 2008): with r_n = F(T_n) - T_n,
         // omega_n = -omega_{n-1} r_{n-1}.(r_n - r_{n-1}) / |r_n - r_{n-1}|^2,
-        // clipped to [thermal_relaxation / 2, 1]; the first update is a full one.
+        // clipped to [thermal_relaxation / 2, 1]; the first update relaxed by
+        // sqrt(thermal_relaxation) (a full one overshoots at high load: Case 1B
+        // 200 bar 2000 rpm, 7 periods instead of 6).
         // Once the temperatures (and the thermal shape) hold still they are
         // frozen, so that the period-map Newton converges on a fixed map; a
         // frozen field is still checked every period against that period's
