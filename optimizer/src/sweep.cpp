@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -40,11 +41,77 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
   {
     const egm::TomlReader t = r.table("study");
     s.name = t.string("name", "study name");
-    s.kind = t.choice("kind", {"load_support", "operating_points"});
+    s.kind = t.choice("kind", {"load_support", "operating_points", "sequence"});
     s.design_path = (base / t.string("design", "design file, relative to the study file")).lexically_normal().string();
     s.out_dir = t.has("output") ? (base / t.string("output", "output folder")).lexically_normal().string()
                                 : ("out/" + s.name);
     t.finish();
+  }
+  if (s.kind == "sequence") {
+    if (auto t = r.table_opt("operating_condition")) {  // shared by every leg
+      s.op.case_pressure_pa = egm::kAtmosphere_Pa + 1e5 * t->number_or("case_bar", 0.0, egm::Range::closed(-1, 2000), "case pressure, bar gauge");
+      s.op.temperature_k = 273.15 + t->number_or("temperature_c", 50.0, {-60, 300, true, true}, "fluid temperature, C");
+      t->finish();
+    }
+    if (auto t = r.table_opt("sweep")) {
+      s.carry_state = t->boolean_or("carry_state", true);
+      t->finish();
+    }
+    if (auto t = r.table_opt("model")) {
+      s.models = {t->choice_or("film", "mixed", {"mixed", "full_film"})};
+      s.cavitation = t->choice_or("cavitation", "jfo", {"jfo", "swift-stieber", "none"});
+      s.march = t->choice_or("march", "transient", {"transient", "periodic"});
+      s.steps_per_period = t->integer_or("steps_per_period", 16, 2, 1024, "march steps per tooth pitch (divides 32 x 2^refine)");
+      s.max_periods = t->integer_or("max_periods", 40, 1, 100000, "periods marched per condition at most");
+      s.periodic_tolerance = t->number_or("periodic_tolerance", 2e-3, egm::Range::open_closed(0, 1),
+                                          "change of h over a period / mean h that ends a condition");
+      s.thermal = t->boolean_or("thermal", false);
+      t->finish();
+    } else {
+      s.models = {"mixed"};
+    }
+    const std::vector<egm::TomlReader> legs = r.tables("legs");
+    if (legs.empty()) r.fail("legs", "expected at least one [[legs]] table");
+    for (const egm::TomlReader& t : legs) {
+      SweepStudy::Leg g;
+      g.name = t.string("name", "leg name");
+      for (const SweepStudy::Leg& o : s.legs)
+        if (o.name == g.name) t.fail("name", "expected a name no other leg has");
+      g.speed_rad_per_s = egm::kPi / 30 * t.number("speed_rpm", egm::Range::open_closed(0, 1e5), "shaft speed, rpm");
+      g.inlet_pressure_pa = egm::kAtmosphere_Pa + 1e5 * t.number_or("inlet_bar", 0.0, egm::Range::closed(-1, 2000), "inlet pressure, bar gauge");
+      for (double v : t.numbers("pressures_bar", "outlet pressures in marching order, bar gauge")) {
+        if (!(v >= 0 && v <= 2000)) t.fail("pressures_bar", "expected pressures in [0, 2000] bar");
+        g.outlet_pressures_pa.push_back(egm::kAtmosphere_Pa + 1e5 * v);
+      }
+      if (g.outlet_pressures_pa.empty()) t.fail("pressures_bar", "expected at least one pressure");
+      g.initial_gap_m = 1e-6 * t.number("initial_gap_um", egm::Range::closed(0.01, 100), "uniform gap of the leg's first condition, um");
+      if (t.has("friction_coefficient")) {
+        g.friction_coefficient = t.number("friction_coefficient", egm::Range::closed(0, 1), "casing friction coefficient mu_f");
+        g.friction_where = t.where("friction_coefficient");
+      }
+      if (t.has("breakaway_velocity_mm_per_s")) {
+        g.breakaway_velocity_m_per_s =
+            1e-3 * t.number("breakaway_velocity_mm_per_s", egm::Range::open_closed(0, 1e3), "breakaway velocity v_brk, mm/s");
+        g.friction_where = t.where("breakaway_velocity_mm_per_s");
+      }
+      if (t.has("nose_pressure_percent")) {
+        for (double v : t.numbers("nose_pressure_percent", "LP-area pressure per condition, percent from inlet to outlet")) {
+          if (!(v >= 0 && v <= 100)) t.fail("nose_pressure_percent", "expected percentages in [0, 100]");
+          g.nose_pressure_percent.push_back(v);
+        }
+        if (g.nose_pressure_percent.size() != 1 && g.nose_pressure_percent.size() != g.outlet_pressures_pa.size())
+          t.fail("nose_pressure_percent", "expected one value or one per pressure (" +
+                                              std::to_string(g.outlet_pressures_pa.size()) + ")");
+      }
+      if (t.has("lp_area_mm2")) {
+        g.lp_area_m2 = 1e-6 * t.number("lp_area_mm2", egm::Range::non_negative(), "LP balance area of the design, mm^2");
+        g.lp_area_where = t.where("lp_area_mm2");
+      }
+      t.finish();
+      s.legs.push_back(g);
+    }
+    r.finish();
+    return s;
   }
   {
     const egm::TomlReader t = r.table("operating_condition");
@@ -161,11 +228,70 @@ std::map<std::string, json> run_logged_points(const std::string& out_dir, const 
 }  // namespace
 
 int run_operating_points(const SweepStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out);
+int run_sequence(const SweepStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out);
+
+egm::ModelOptions sequence_options(const SweepStudy& st, const SweepStudy::Leg& leg,
+                                   const std::optional<egm::BushingState>& carried) {
+  egm::ModelOptions o;
+  const bool mixed = st.models.empty() || st.models.front() == "mixed";
+  o.film.flow_factors = mixed;
+  o.contact = mixed;
+  egm::cavitation_model_from_name(st.cavitation, &o.film.cavitation);
+  o.thermal = st.thermal;
+  o.steps_per_period = st.steps_per_period;
+  o.max_periods = st.max_periods;
+  o.periodic_tolerance = st.periodic_tolerance;
+  o.initial_gap_m = leg.initial_gap_m;
+  if (st.march == "transient") {
+    o.quasi_static_start = false;
+    o.periodic_solver = egm::ModelOptions::PeriodicSolver::PlainMarch;
+  }
+  if (carried) o.initial_state = *carried;
+  return o;
+}
+
+egm::Design sequence_design(const egm::Design& base, const SweepStudy::Leg& leg) {
+  egm::Design d = base;
+  if (leg.friction_coefficient || leg.breakaway_velocity_m_per_s) {
+    if (!d.bushing.friction)
+      throw egm::InputError(leg.friction_where + ": the design " + base.source_path +
+                            " has no [bushing.friction] table to override (a bearing block needs one)");
+    if (leg.friction_coefficient) d.bushing.friction->coefficient = *leg.friction_coefficient;
+    if (leg.breakaway_velocity_m_per_s) d.bushing.friction->breakaway_velocity_m_per_s = *leg.breakaway_velocity_m_per_s;
+  }
+  if (leg.lp_area_m2) {
+    d.bushing.balance.lp_area_m2 = *leg.lp_area_m2;
+    const double face = d.bushing.outline_m.area();
+    if (d.bushing.balance.hp_area_m2 + d.bushing.balance.lp_area_m2 > face)
+      throw egm::InputError(leg.lp_area_where + ": HP + LP balance areas exceed the bushing's back face (" +
+                            std::to_string(face * 1e6) + " mm^2)");
+  }
+  return d;
+}
+
+std::vector<egm::Result> run_sequence_leg(const SweepStudy& st, const SweepStudy::Leg& leg, const egm::Design& design) {
+  std::vector<egm::Result> out;
+  std::optional<egm::BushingState> carried;
+  egm::Design d = design;
+  for (std::size_t k = 0; k < leg.outlet_pressures_pa.size(); ++k) {
+    egm::OperatingCondition op = st.op;
+    op.outlet_pressure_pa = leg.outlet_pressures_pa[k];
+    op.inlet_pressure_pa = leg.inlet_pressure_pa;
+    op.speed_rad_per_s = leg.speed_rad_per_s;
+    if (!leg.nose_pressure_percent.empty())
+      d.bushing.balance.lp_pressure_fraction = leg.nose_pressure_percent[leg.nose_pressure_percent.size() == 1 ? 0 : k] / 100;
+    out.push_back(egm::evaluate(d, op, sequence_options(st, leg, carried)));
+    if (out.back().status == egm::EvalStatus::Failed) break;
+    if (st.carry_state) carried = out.back().snapshot_state;
+  }
+  return out;
+}
 
 int run_sweep(const SweepArgs& a, std::ostream& out) {
   const SweepStudy st = read_sweep_study(a.study);
   const egm::Design base = egm::load_design(st.design_path);
   if (st.kind == "operating_points") return run_operating_points(st, base, a, out);
+  if (st.kind == "sequence") return run_sequence(st, base, a, out);
   struct Point { double rq, h; };
   std::vector<Point> pts;
   std::vector<std::string> keys;
@@ -342,6 +468,124 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
   }
   out << "wrote " << st.out_dir << "/operating_points.csv, {drain_leakage_l_per_min,total_power_w,h_min_um,lateral_torque_nm}.png, results.jsonl";
   if (failed) out << " (" << failed << " points failed; reasons in the CSV)";
+  out << '\n';
+  return failed ? 1 : 0;
+}
+
+int run_sequence(const SweepStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out) {
+  std::vector<egm::Design> designs;
+  for (const SweepStudy::Leg& leg : st.legs) designs.push_back(sequence_design(base, leg));  // checks the overrides first
+  std::vector<std::string> keys;
+  for (const SweepStudy::Leg& leg : st.legs) keys.push_back("leg/" + leg.name);
+  auto work = [&](std::size_t i) {
+    const SweepStudy::Leg& leg = st.legs[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<egm::Result> rs = run_sequence_leg(st, leg, designs[i]);
+    json conds = json::array();
+    bool ok = true;
+    for (std::size_t k = 0; k < leg.outlet_pressures_pa.size(); ++k) {
+      const double bar = (leg.outlet_pressures_pa[k] - st.op.case_pressure_pa) / 1e5;
+      if (k >= rs.size()) {
+        conds.push_back({{"pressure_bar", bar}, {"status", "skipped"}, {"message", "an earlier condition of the leg failed"}});
+        continue;
+      }
+      const egm::Result& r = rs[k];
+      if (r.status == egm::EvalStatus::Failed) ok = false;
+      double fmax = 0;
+      for (const egm::StepRecord& s : r.last_period) fmax = std::max(fmax, std::abs(s.friction_force_n));
+      const double nose = leg.nose_pressure_percent.empty() ? 100 * designs[i].bushing.balance.lp_pressure_fraction
+                          : leg.nose_pressure_percent[leg.nose_pressure_percent.size() == 1 ? 0 : k];
+      conds.push_back({{"pressure_bar", bar}, {"nose_pressure_percent", nose}, {"status", egm::to_string(r.status)}, {"message", r.message},
+                       {"start_h_um", {r.start_state.h0_m * 1e6, r.start_state.h1_m * 1e6, r.start_state.h2_m * 1e6}},
+                       {"h_um", {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6}},
+                       {"h_avg_um", r.metrics.h_avg_m * 1e6}, {"h_min_um", r.metrics.h_min_m * 1e6},
+                       {"periods", r.periods}, {"periodic_error", r.periodic_error},
+                       {"max_friction_n", fmax}, {"total_power_w", r.metrics.total_power_w},
+                       {"wall_time_s", r.wall_time_in_seconds}});
+    }
+    return json{{"leg", leg.name}, {"ok", ok}, {"conditions", conds},
+                {"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+  };
+  auto label = [&](std::size_t i) { return "leg " + st.legs[i].name; };
+  std::map<std::string, json> done = run_logged_points(st.out_dir, st.name, keys, work, label, a, out);
+
+  // CSV and the plot of h_rel = h0 - h0(first condition of the leg) against outlet pressure
+  std::ofstream csv(st.out_dir + "/sequence.csv");
+  csv << "leg,index,direction,pressure_bar,speed_rpm,inlet_bar,status,start_h0_um,h0_um,h1_um,h2_um,h_rel_um,"
+         "h_avg_um,h_min_um,periods,periodic_error,max_friction_n,total_power_w,wall_time_s,nose_pressure_percent,message\n";
+  std::vector<egm::img::Series> nose_series;  // h0 against the nose pressure, legs that vary it
+  const egm::img::Rgb palette[6] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189}, {140, 86, 75}};
+  std::vector<egm::img::Series> series;
+  int failed = 0;
+  for (std::size_t i = 0; i < st.legs.size(); ++i) {
+    const SweepStudy::Leg& leg = st.legs[i];
+    const json& j = done[keys[i]];
+    const json conds = j.value("conditions", json::array());
+    egm::img::Series up, down;
+    up.label = leg.name + " rising";
+    down.label = leg.name + " falling";
+    up.color = palette[(2 * i) % 6];
+    down.color = palette[(2 * i + 1) % 6];
+    double h_first = std::nan(""), prev_bar = -1e300;
+    bool falling = false;
+    for (std::size_t k = 0; k < conds.size(); ++k) {
+      const json& c = conds[k];
+      const std::string status = c.value("status", std::string("failed"));
+      if (status == "failed" || status == "skipped") ++failed;
+      const double bar = c.value("pressure_bar", 0.0);
+      if (k > 0 && bar < prev_bar) falling = true;
+      if (k > 0 && bar > prev_bar) falling = false;
+      const bool has = c.contains("h_um") && status != "failed";
+      const double h0 = has ? c["h_um"][0].get<double>() : std::nan("");
+      if (k == 0) h_first = h0;
+      const double rel = h0 - h_first;
+      csv << leg.name << ',' << k << ',' << (falling ? "falling" : "rising") << ',' << bar << ','
+          << leg.speed_rad_per_s * 30 / egm::kPi << ',' << (leg.inlet_pressure_pa - st.op.case_pressure_pa) / 1e5 << ','
+          << status << ',' << (c.contains("start_h_um") ? c["start_h_um"][0].get<double>() : std::nan("")) << ',';
+      for (int m = 0; m < 3; ++m) csv << (has ? c["h_um"][m].get<double>() : std::nan("")) << ',';
+      csv << rel << ',' << c.value("h_avg_um", 0.0) << ',' << c.value("h_min_um", 0.0) << ',' << c.value("periods", 0) << ','
+          << c.value("periodic_error", 0.0) << ',' << c.value("max_friction_n", 0.0) << ',' << c.value("total_power_w", 0.0)
+          << ',' << c.value("wall_time_s", 0.0) << ',' << c.value("nose_pressure_percent", 0.0) << ",\""
+          << c.value("message", std::string()) << "\"\n";
+      if (has && leg.nose_pressure_percent.size() > 1) {
+        if (nose_series.empty() || nose_series.back().label != leg.name) {
+          nose_series.emplace_back();
+          nose_series.back().label = leg.name;
+          nose_series.back().color = palette[nose_series.size() % 6];
+        }
+        nose_series.back().x.push_back(c.value("nose_pressure_percent", 0.0));
+        nose_series.back().y.push_back(h0);
+      }
+      if (has && std::isfinite(rel)) {
+        // the turning point belongs to both parts, so the loop is closed
+        const bool turn_next = k + 1 < conds.size() && conds[k + 1].value("pressure_bar", 0.0) < bar && !falling;
+        if (!falling || turn_next) { up.x.push_back(bar); up.y.push_back(rel); }
+        if (falling || turn_next) { down.x.push_back(bar); down.y.push_back(rel); }
+      }
+      prev_bar = bar;
+    }
+    if (!up.x.empty()) series.push_back(up);
+    if (!down.x.empty()) series.push_back(down);
+  }
+  if (!series.empty()) {
+    egm::img::PlotOptions po;
+    po.title = base.name + ": h_rel = h0 - h0(first of leg)";
+    po.xlabel = "outlet pressure [bar gauge]";
+    po.ylabel = "h_rel [um]";
+    std::string err;
+    if (!egm::img::write_line_plot(st.out_dir + "/h_rel.png", series, po, &err)) throw std::runtime_error(err);
+  }
+  if (!nose_series.empty()) {
+    egm::img::PlotOptions po;
+    po.title = base.name + ": h0 against nose pressure";
+    po.xlabel = "LP-area (nose) pressure [% from inlet to outlet]";
+    po.ylabel = "h0 [um]";
+    std::string err;
+    if (!egm::img::write_line_plot(st.out_dir + "/h0_vs_nose.png", nose_series, po, &err)) throw std::runtime_error(err);
+  }
+  out << "wrote " << st.out_dir << "/sequence.csv, h_rel.png" << (nose_series.empty() ? "" : ", h0_vs_nose.png")
+      << ", results.jsonl";
+  if (failed) out << " (" << failed << " conditions failed or skipped; reasons in the CSV)";
   out << '\n';
   return failed ? 1 : 0;
 }

@@ -1,5 +1,6 @@
 #include "egm/design_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -179,6 +180,9 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
     s.balance.hp_point_m = bal.pair("hp_force_point_mm", "point (X, Y) of the HP balance force in mm") * kMm;
     s.balance.lp_area_m2 = bal.number("lp_area_mm2", Range::non_negative(), "LP balance area in mm^2") * kMm * kMm;
     s.balance.lp_point_m = bal.pair("lp_centroid_mm", "centroid of the LP balance area in mm") * kMm;
+    s.balance.lp_pressure_fraction =
+        bal.number_or("lp_pressure_percent", 0.0, Range::closed(0, 100),
+                      "pressure on the LP area, percent of the way from inlet to outlet pressure") / 100;
     for (auto [key, pt] : {std::pair{"hp_force_point_mm", s.balance.hp_point_m},
                            std::pair{"lp_centroid_mm", s.balance.lp_point_m}})
       if (!s.outline_m.contains(pt)) bal.fail(key, "expected a point inside the bushing outline");
@@ -187,6 +191,26 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
       bal.fail("hp_area_mm2", "HP + LP balance areas exceed the bushing's back face (" +
                                   std::to_string(face_area / (kMm * kMm)) + " mm^2)");
     bal.finish();
+    if (auto fr = b.table_opt("friction")) {  // casing friction (PHYSICS.md §11, seed Eqs. 3.41-3.42)
+      if (s.type != BushingType::BearingBlock)
+        fr->fail("coefficient", "[bushing.friction] is only valid for type = \"bearing_block\" (a pressure plate does not slide in the casing)");
+      FrictionSpec f;
+      f.coefficient = fr->number("coefficient", Range::closed(0, 1), "casing friction coefficient mu_f");
+      f.breakaway_velocity_m_per_s =
+          fr->number("breakaway_velocity_mm_per_s", Range::open_closed(0, 1e3), "breakaway velocity v_brk in mm/s") * kMm;
+      f.viscous_n_s_per_m = fr->number_or("viscous_n_s_per_m", 0.0, Range::non_negative(), "viscous friction coefficient f in N s/m");
+      double xmin = 1e300, xmax = -1e300;
+      for (Vec2 v : s.outline_m.pts) { xmin = std::min(xmin, v.x); xmax = std::max(xmax, v.x); }
+      const double flank_mm2 = s.thickness_m * (xmax - xmin) / (kMm * kMm);
+      f.radial_area_m2 = fr->number_or("radial_area_mm2", flank_mm2, Range::positive(),
+                                       "radial LP area Area_LP in mm^2 (default: thickness x outline extent along x)") * kMm * kMm;
+      f.journal_load_drive_n_per_pa =
+          fr->number_or("journal_load_drive_n_per_bar", 0.0, Range::non_negative(), "drive-gear journal load on the block, N per bar of delivery - suction") / kBar;
+      f.journal_load_driven_n_per_pa =
+          fr->number_or("journal_load_driven_n_per_bar", 0.0, Range::non_negative(), "driven-gear journal load on the block, N per bar of delivery - suction") / kBar;
+      fr->finish();
+      s.friction = f;
+    }
     b.finish();
   }
   {

@@ -13,6 +13,7 @@
 
 #include "egm/ehd.hpp"
 #include "egm/flow_factors.hpp"
+#include "egm/friction.hpp"
 
 namespace egm {
 
@@ -26,6 +27,14 @@ bool ModelOptions::IsValid(std::string* e) const {
   if (max_step_iterations < 1) return bad("max_step_iterations must be >= 1");
   if (!(step_tolerance > 0)) return bad("step_tolerance must be > 0");
   if (!(initial_gap_m > 0)) return bad("initial_gap_m must be > 0");
+  // (h0, h1, h2 are the plane's heights at T0, T1, T2, which may lie off the
+  // film: a tilted state can have one below zero with the film still open)
+  if (initial_state && !(std::isfinite(initial_state->h0_m) && std::isfinite(initial_state->h1_m) &&
+                         std::isfinite(initial_state->h2_m) && initial_state->h0_m + initial_state->h1_m + initial_state->h2_m > 0))
+    return bad("initial_state: h0, h1, h2 must be finite with a positive sum");
+  if (initial_state && !(std::isfinite(initial_state->dh0_m_per_s) && std::isfinite(initial_state->dh1_m_per_s) &&
+                         std::isfinite(initial_state->dh2_m_per_s)))
+    return bad("initial_state: rates must be finite");
   if (!(thermal_tolerance_k > 0)) return bad("thermal_tolerance_k must be > 0");
   if (max_thermal_settling < 1) return bad("max_thermal_settling must be >= 1");
   if (!(thermal_relaxation > 0 && thermal_relaxation <= 1)) return bad("thermal_relaxation must be in (0, 1]");
@@ -165,6 +174,7 @@ struct StepEval {
   Mat3 contact_stiffness = Mat3::Zero();
   Mat3 film_stiffness = Mat3::Zero();   // d(film load)/dh, rates held
   double film_force = 0, contact_force = 0, contact_area = 0, contact_friction_power = 0;
+  double friction_force = 0;     // casing friction F(dh0/dt), resisting the motion (Eq. 3.41)
   std::array<FilmProblem, 2> problem;
   std::array<FilmSolution, 2> film;
   std::array<std::vector<double>, 2> contact_p;
@@ -184,7 +194,9 @@ class Marcher {
     }
     const Balance& b = d.bushing.balance;
     const double fh = (op.outlet_pressure_pa - op.case_pressure_pa) * b.hp_area_m2;
-    const double fl = (op.inlet_pressure_pa - op.case_pressure_pa) * b.lp_area_m2;
+    // the LP area at the inlet pressure, or part way to the outlet (a nose pressure, seed §7.2.4)
+    const double p_lp = op.inlet_pressure_pa + b.lp_pressure_fraction * (op.outlet_pressure_pa - op.inlet_pressure_pa);
+    const double fl = (p_lp - op.case_pressure_pa) * b.lp_area_m2;
     balance_ = Vec3(fh + fl, fh * b.hp_point_m.y + fl * b.lp_point_m.y, fh * b.hp_point_m.x + fl * b.lp_point_m.x);
     omega_ = op.speed_rad_per_s;
     // a film cell counts as in contact where asperities carry more than 1e-4
@@ -201,6 +213,14 @@ class Marcher {
     u_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
     T_.resize(o.steps_per_period);
+    // casing friction of a bearing block (PHYSICS.md §11, Eqs. 3.41-3.42)
+    if (d.bushing.type == BushingType::BearingBlock && d.bushing.friction) {
+      friction_ = friction_law(*d.bushing.friction, op);
+      const Vec2 c = d.bushing.outline_m.centroid();
+      const auto N = plane_.N(c);
+      friction_N_ = Vec3(N[0], N[1], N[2]);
+      friction_w_ = Vec3(1.0, c.y, c.x);
+    }
   }
 
   const StepGeometry& geometry(int step) {
@@ -321,6 +341,21 @@ class Marcher {
     E.film_force = film[0];
     E.contact_force = contact[0];
     E.residual = film + contact + sg.ext - balance_;
+    if (friction_) {
+      // Casing friction on the block's axial motion: an axial force against
+      // the velocity v of the block's face centroid c, applied there (force
+      // and its moments about x and y: it resists the translation, not a tilt
+      // about c). The seed's floating bearing only translates (1 DOF), where
+      // this v is its dh0/dt; with our 3 DOFs, taking v = dh0/dt at T0 with a
+      // pure force lets the block pivot freely about T0 while friction holds
+      // h0 back (tested: h1 ran from 3 to 10 um in 14 periods). Its slope
+      // -F'(v) w N^T joins the damping d(load)/d(rate): the implicit step's
+      // Jacobian, the pseudo-transient settling and the monodromy.
+      const double v = friction_N_.dot(r);
+      E.friction_force = friction_->force_n(v);
+      E.residual -= E.friction_force * friction_w_;
+      E.damping -= friction_->derivative_n_s_per_m(v) * friction_w_ * friction_N_.transpose();
+    }
     E.ok = true;
     return E;
   }
@@ -418,6 +453,9 @@ class Marcher {
   }
 
   const GearPair& pair() const { return pair_; }
+  // casing friction at rates r (0 without): at the step's final rates, which a
+  // last small Newton correction may have moved from the evaluated ones
+  double friction_force(const Vec3& r) const { return friction_ ? friction_->force_n(friction_N_.dot(r)) : 0.0; }
   double dt() const { return dt_; }
   double period() const { return period_s_; }
   int film_solves() const { return film_solves_; }
@@ -435,6 +473,8 @@ class Marcher {
   double sigma_ = 0;
   std::unique_ptr<ContactLaw> law_;
   ContactTable contact_;
+  std::optional<StribeckFriction> friction_;  // bearing block with [bushing.friction]
+  Vec3 friction_N_ = Vec3::Zero(), friction_w_ = Vec3::Zero();  // plane weights and (1, y, x) of the face centroid
   Vec3 balance_, scale_;
   double omega_ = 0, period_s_ = 0, dt_ = 0, contact_threshold_ = 0;
   std::vector<StepGeometry> steps_;
@@ -456,7 +496,8 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
   try {
     Marcher M(d, op, o);
     const int nsteps = o.steps_per_period;
-    Vec3 h_start = Vec3::Constant(o.initial_gap_m);
+    Vec3 h_start = o.initial_state ? Vec3(o.initial_state->h0_m, o.initial_state->h1_m, o.initial_state->h2_m)
+                                   : Vec3::Constant(o.initial_gap_m);
     Vec3 h = h_start;
     std::array<std::vector<double>, 2> theta_guess;
     Mat3 B = Mat3::Zero();
@@ -481,7 +522,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     // Thermal: settle, solve the temperature at every step at the settled
     // state (quasi-static), settle again, until the temperatures change less
     // than the tolerance (or max_thermal_settling rounds).
-    const int rounds = o.thermal ? o.max_thermal_settling : 1;
+    const int rounds = !o.quasi_static_start ? 0 : o.thermal ? o.max_thermal_settling : 1;
     std::vector<StepEval> settled(nsteps);  // the settling steps' last evaluations (thermal)
     for (int round = 0; round < rounds; ++round) {
     // after a temperature update the state is near its equilibrium: start
@@ -547,7 +588,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     // the march's once-per-period updates finish the coupling
     if (dT <= 4 * o.thermal_tolerance_k) break;
     }
-    if (o.thermal && stride > 1) {
+    if (o.thermal && stride > 1 && o.quasi_static_start) {
       // the other steps: from the nearest settling step, turned with the gear,
       // then one quasi-static solve of their own at the settled state
       for (int s = 0; s < nsteps; ++s)
@@ -562,9 +603,14 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       }
     }
     h_start = h;
+    res.start_state.h0_m = h_start[0];
+    res.start_state.h1_m = h_start[1];
+    res.start_state.h2_m = h_start[2];
     // Phase 2: march full periods by backward Euler; Newton/Broyden on the
     // period map G(h_start) = h_end - h_start until periodic.
     Vec3 rate = Vec3::Zero();
+    if (o.initial_state && !o.quasi_static_start)  // the carried state's motion predicts the first step
+      rate = Vec3(o.initial_state->dh0_m_per_s, o.initial_state->dh1_m_per_s, o.initial_state->dh2_m_per_s);
     for (int per = 0; per < o.max_periods; ++per) {
       res.periods = per + 1;
       period.clear();
@@ -659,6 +705,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         rec.contact_force_n = E.contact_force;
         rec.face_force_n = M.step_geometry(s).ext[0];
         rec.balance_force_n = M.balance()[0];
+        rec.friction_force_n = M.friction_force(rate);
         rec.residual = M.norm(E.residual);
         rec.iterations = iters;
         rec.h_min_m = E.h_min;
@@ -729,6 +776,9 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
           res.snapshot_state.h0_m = h[0];
           res.snapshot_state.h1_m = h[1];
           res.snapshot_state.h2_m = h[2];
+          res.snapshot_state.dh0_m_per_s = rate[0];
+          res.snapshot_state.dh1_m_per_s = rate[1];
+          res.snapshot_state.dh2_m_per_s = rate[2];
         }
         hp = h;
         if (o.on_progress)
@@ -743,6 +793,36 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       // the linearisation) through the implicit steps.
       const Vec3 G = h - h_start;
       const double hbar = std::max(h.mean(), 1e-9);
+      if (o.periodic_solver == ModelOptions::PeriodicSolver::PlainMarch) {
+        // the motion in time: the next period starts where this one ended
+        res.periodic_error = G.lpNorm<Eigen::Infinity>() / hbar;
+        last_period_G = G;
+        double dT = 0;
+        if (o.thermal) {
+          for (int s = 0; s < nsteps; ++s) dT = std::max(dT, M.set_temperature(s, period_T[s], o.thermal_relaxation));
+          res.metrics.thermal_updates++;
+          res.metrics.temperature_change_k = dT;
+        }
+        // how far the periodic state still is: the Newton correction the
+        // monodromy predicts (reported, not taken: a slowly creeping block
+        // drifts little per period yet may be far from it)
+        {
+          const Mat3 Bm = monodromy - Mat3::Identity();
+          const double mu = 0.05 * std::max(Bm.norm(), 1e-12);
+          const Vec3 est = (Bm.transpose() * Bm + mu * mu * Mat3::Identity()).ldlt().solve(-Bm.transpose() * G);
+          char b[200];
+          std::snprintf(b, sizeof b, "plain march: drift %.2e of the mean gap in the last period; the periodic state is "
+                        "an estimated %.3g um away (largest of h0, h1, h2)", res.periodic_error,
+                        est.allFinite() ? est.lpNorm<Eigen::Infinity>() * 1e6 : std::numeric_limits<double>::infinity());
+          res.message = b;
+        }
+        if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k) {
+          res.status = EvalStatus::Converged;
+          break;
+        }
+        h_start = h;
+        continue;
+      }
       B = monodromy - Mat3::Identity();
       // plus the secant condition of the last period-map step (Broyden), which
       // corrects what the linearisation misses along that direction
@@ -802,6 +882,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     }
     if (res.status != EvalStatus::Converged) {
       res.status = EvalStatus::NotPeriodic;
+      const std::string plain = res.message;  // the plain march's estimate, if any
       char b[200];
       std::snprintf(b, sizeof b, "no periodic steady state after %d periods (period-map residual %.2e of the mean gap, "
                     "temperature change %.3g K)", res.periods, res.periodic_error, res.metrics.temperature_change_k);
@@ -814,6 +895,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       std::snprintf(b, sizeof b, "; the gap at T%d still %s by %.3g um per period", k,
                     last_period_G[k] > 0 ? "opens" : "closes", std::abs(last_period_G[k]) * 1e6);
       res.message += b;
+      if (!plain.empty()) res.message += "; " + plain;
     }
     res.last_period = period;
     res.film_solves = M.film_solves();

@@ -2,6 +2,7 @@
 // A machine design as the solver sees it: SI units, already validated.
 // Read from a TOML design file by egm::load_design (design_io.hpp); the file
 // format is documented in designs/README.md.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,25 @@ struct Balance {
   Vec2 hp_point_m;                      // (X_bal, Y); Y is a design variable
   double lp_area_m2 = 0;
   Vec2 lp_point_m;
+  // Pressure on the LP area (a floating bearing's "nose", seed §7.2.4):
+  // p_in + fraction (p_out - p_in), fraction in [0, 1]; 0 = the inlet pressure.
+  double lp_pressure_fraction = 0;
+};
+
+// Casing friction of a bearing block (PHYSICS.md §11, seed §3.4, Eqs.
+// 3.41-3.42; the law in egm/friction.hpp). Design file: [bushing.friction].
+struct FrictionSpec {
+  double coefficient = 0;               // mu_f, [0, 1]
+  double breakaway_velocity_m_per_s = 0;  // v_brk > 0
+  double viscous_n_s_per_m = 0;         // f >= 0
+  // Area_LP of Eq. 3.42: the area on which the delivery-suction pressure
+  // difference presses the block radially onto the casing on its LP side.
+  // Default (design file): the block's projected flank, thickness x the
+  // outline's extent along x (the line of centres).
+  double radial_area_m2 = 0;
+  // F_Rd, F_Rs of Eq. 3.42: the drive and driven gear's journal loads on this
+  // block per unit delivery-suction pressure difference (N/Pa), >= 0.
+  double journal_load_drive_n_per_pa = 0, journal_load_driven_n_per_pa = 0;
 };
 
 struct BushingSpec {
@@ -68,6 +88,7 @@ struct BushingSpec {
   double roughness_rq_m = 0;            // sigma2
   std::vector<Groove> grooves;
   Balance balance;
+  std::optional<FrictionSpec> friction;  // bearing blocks only; absent = no casing friction
 };
 
 // Gear-face shaping (PHYSICS.md §1, seed Ch. 6).

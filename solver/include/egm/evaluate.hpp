@@ -14,6 +14,7 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,27 @@ struct ModelOptions {
   int max_step_iterations = 12;         // Newton iterations of one implicit step
   double step_tolerance = 1e-4;         // force/moment residual / balance force
   double initial_gap_m = 5e-6;          // uniform start
+  // Start of the march (h0, h1, h2; with quasi_static_start off also their
+  // rates, as the first step's predictor) instead of the uniform
+  // initial_gap_m: e.g. the previous operating condition's final state
+  // (Result::snapshot_state) in a sequence (seed §7.2). Only the state is
+  // carried: temperatures, deformation and JFO warm starts begin afresh.
+  // Absent: the uniform gap, as before.
+  std::optional<BushingState> initial_state;
+  // Phase 1, the quasi-static settling of the period-averaged equilibrium
+  // (rates zero: casing friction does not act there) before the march. Off:
+  // the march starts at the initial state itself, the physical motion from it.
+  bool quasi_static_start = true;
+  // How the periodic state is found: Newton/Broyden on the period map
+  // (default; jumps to the periodic state), or PlainMarch, the bushing's
+  // motion in time, period after period, each starting where the last ended,
+  // until h changes by less than periodic_tolerance over a period or
+  // max_periods have passed. With casing friction (a stiff damper near v = 0)
+  // the plain march is what holds the bushing where a sequence left it.
+  // Converged then means "moved less than the tolerance over a period", not
+  // "at the periodic state": Result::message gives the distance to it that
+  // the linearised period map predicts.
+  enum class PeriodicSolver { Newton, PlainMarch } periodic_solver = PeriodicSolver::Newton;
   double h_min_m = 1e-8;                // states below this are rejected (the surfaces would overlap)
   // Thermal coupling (egm/thermal.hpp, PHYSICS.md §10): each step of the
   // period has its own film temperature field (on that step's grid), used by
@@ -77,6 +99,7 @@ struct StepRecord {
   double h_m[3] = {0, 0, 0};            // h0, h1, h2
   double dh_m_per_s[3] = {0, 0, 0};
   double film_force_n = 0, contact_force_n = 0, face_force_n = 0, balance_force_n = 0;
+  double friction_force_n = 0;          // casing friction F(v) resisting the motion, v the axial velocity of the face centroid (bearing blocks, Eq. 3.41)
   double residual = 0;                  // of the step's equilibrium, relative
   int iterations = 0;
   double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;
@@ -125,7 +148,8 @@ struct Result {
   FixedGapResult snapshot;              // gap fields at the last step (the period's end angle)
   std::array<std::vector<double>, 2> snapshot_contact_pa;  // asperity contact pressure there
   double snapshot_phi_rad = 0;
-  BushingState snapshot_state;
+  BushingState snapshot_state;         // h and rates at the last step: a sequence's next initial_state
+  BushingState start_state;            // where the march's first period started (after settling, if any)
   // Period-averaged fields as the bushing sees them, on each gear's grid at the
   // end angle (a cell holds the mean over the period of whatever passed under
   // that bushing point): h, contact pressure, theta over the film passages

@@ -86,7 +86,7 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     csv << "period,shaft_angle_deg,h0_um,h1_um,h2_um,dh0_um_per_s,dh1_um_per_s,dh2_um_per_s,film_force_n,contact_force_n,"
            "face_force_n,balance_force_n,residual,iterations,h_min_um,h_avg_um,h_max_um,gni,drain_leakage_l_per_min,"
            "leakage_power_w,shear_power_w,torque_nm,contact_area_percent,cavitated_area_percent,"
-           "max_film_temperature_c,mean_film_temperature_c,heat_generated_w,heat_convected_w,heat_to_solids_w\n";
+           "max_film_temperature_c,mean_film_temperature_c,heat_generated_w,heat_convected_w,heat_to_solids_w,friction_force_n\n";
     for (const StepRecord& s : r.history)
       csv << s.period << ',' << s.phi_deg << ',' << s.h_m[0] * 1e6 << ',' << s.h_m[1] * 1e6 << ',' << s.h_m[2] * 1e6 << ','
           << s.dh_m_per_s[0] * 1e6 << ',' << s.dh_m_per_s[1] * 1e6 << ',' << s.dh_m_per_s[2] * 1e6 << ','
@@ -96,7 +96,7 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
           << s.shear_power_w << ',' << s.torque_nm << ',' << 100 * s.contact_area_fraction << ','
           << 100 * s.cavitated_area_fraction << ',' << (o.thermal ? s.max_film_temperature_k - 273.15 : 0.0) << ','
           << (o.thermal ? s.mean_film_temperature_k - 273.15 : 0.0) << ',' << s.heat_generated_w << ','
-          << s.heat_convected_w << ',' << s.heat_to_solids_w << '\n';
+          << s.heat_convected_w << ',' << s.heat_to_solids_w << ',' << s.friction_force_n << '\n';
   }
   std::vector<const GapGrid*> grids;
   for (const GearGapResult& G : r.snapshot.gears)
