@@ -926,9 +926,10 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         // the motion in time: the next period starts where this one ended
         res.periodic_error = G.lpNorm<Eigen::Infinity>() / hbar;
         last_period_G = G;
-        double dT = 0;
+        double dT = 0, dU = 0;
         if (o.thermal) {
           for (int s = 0; s < nsteps; ++s) dT = std::max(dT, M.set_temperature(s, period_T[s], o.thermal_relaxation));
+          dU = M.update_thermal_deformation(o.thermal_relaxation, &res.metrics);
           res.metrics.thermal_updates++;
           res.metrics.temperature_change_k = dT;
         }
@@ -945,7 +946,8 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
                         est.allFinite() ? est.lpNorm<Eigen::Infinity>() * 1e6 : std::numeric_limits<double>::infinity());
           res.message = b;
         }
-        if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k) {
+        if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k &&
+            dU <= o.thermal_deformation_tolerance_m) {
           res.status = EvalStatus::Converged;
           break;
         }
