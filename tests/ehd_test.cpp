@@ -51,3 +51,58 @@ TEST(Ehd, FixedGapCouplingConvergesAndMovesTheFilm) {
   // the deformation changes what the film does
   EXPECT_GT(std::abs(b.film_force_n / a.film_force_n - 1), 1e-3);
 }
+
+// Seed §7.3: Case 2's floating block with a lead-bronze face on an aluminium
+// body (designs/case2.toml) against a block of lead bronze throughout
+// (designs/case2_lead_bronze.toml), at the seed's condition (0.2 p_ref out,
+// 0.037 p_ref in, 0.55 n_ref) and one fixed gap: the softer aluminium body
+// deforms more, and the spatial pattern stays the same (it comes from the
+// LP-side support) -- the seed's two findings there. Compared with: the
+// single-material field (larger range; correlation of the two fields).
+TEST(Ehd, MultiMaterialBlockDeformsMoreWithTheSamePattern) {
+  StructureOptions so;  // coarse, for the test's run time
+  so.element_size_m = 2e-3;
+  so.layers = 3;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_ehd_test_cache").string();
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 41.4e5;
+  op.inlet_pressure_pa = kAtmosphere_Pa + 7.66e5;
+  op.speed_rad_per_s = 5500 * kPi / 30;
+  BushingState s;
+  s.h0_m = 6e-6; s.h1_m = 2e-6; s.h2_m = 4e-6;
+  FixedGapOptions o;
+  o.film.cavitation = CavitationModel::None;
+  std::array<FixedGapResult, 2> r;
+  int k = 0;
+  for (const char* name : {"case2", "case2_lead_bronze"}) {
+    const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/" + name + ".toml");
+    o.deformation = std::make_shared<DeformationModel>(d, so);
+    ASSERT_TRUE(o.deformation->ok()) << o.deformation->report();
+    r[k] = evaluate_fixed_gap(d, op, s, 0.0, o);
+    ASSERT_TRUE(r[k].ok) << name << ": " << r[k].message;
+    ASSERT_TRUE(r[k].ehd_converged) << name;
+    ++k;
+  }
+  // the rigid film (the same for both: only the block's material differs)
+  const Design d2 = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2.toml");
+  FixedGapOptions ro = o;
+  ro.deformation = nullptr;
+  const FixedGapResult rigid = evaluate_fixed_gap(d2, op, s, 0.0, ro);
+  ASSERT_TRUE(rigid.ok) << rigid.message;
+  const double multi = r[0].max_deformation_m - r[0].min_deformation_m;
+  const double single = r[1].max_deformation_m - r[1].min_deformation_m;
+  // correlation of the deformation fields h - h_rigid over the film cells
+  double sxy = 0, sxx = 0, syy = 0, sx = 0, sy = 0, n = 0;
+  for (int g = 0; g < 2; ++g)
+    for (std::size_t c = 0; c < r[0].gears[g].problem.h_m.size(); ++c) {
+      if (r[0].gears[g].problem.cell_patch[c] != kFilmCell) continue;
+      const double h0 = rigid.gears[g].problem.h_m[c];
+      const double x = r[0].gears[g].problem.h_m[c] - h0, y = r[1].gears[g].problem.h_m[c] - h0;
+      sx += x; sy += y; sxx += x * x; syy += y * y; sxy += x * y; n += 1;
+    }
+  const double corr = (sxy - sx * sy / n) / std::sqrt((sxx - sx * sx / n) * (syy - sy * sy / n));
+  std::printf("  deformation range: lead bronze on aluminium %.3f um, lead bronze %.3f um (x %.3f); "
+              "correlation of the deformation fields %.4f\n", multi * 1e6, single * 1e6, multi / single, corr);
+  EXPECT_GT(multi, 1.05 * single);
+  EXPECT_GT(corr, 0.95);
+}

@@ -309,6 +309,11 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 m.torque_lateral_nm * d.interfaces, m.t_nd, m.torque_ideal_nm, m.torque_lateral_nm * d.interfaces,
                 m.torque_gear_contact_nm, m.eta_hm);
   out << b;
+  if (o.deformation && o.elastic) {
+    std::snprintf(b, sizeof b, "elastic deformation %.3f .. %.3f um over the film (bushing + gears, + opens the gap)\n",
+                  m.elastic_deformation_min_m * 1e6, m.elastic_deformation_max_m * 1e6);
+    out << b;
+  }
   if (o.thermal) {
     std::snprintf(b, sizeof b,
                   "film temperature   max %.2f C, mean %.2f C (inlet %.1f C); heat %.4g W = %.4g convected + %.4g into the "

@@ -1090,6 +1090,22 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     if (m.heat_generated_w > 0)
       m.heat_balance_error = std::abs(m.heat_generated_w - m.heat_convected_w - m.heat_to_solids_w) / m.heat_generated_w;
     res.thermal_time_in_seconds = M.thermal_time();
+    if (o.deformation && o.elastic) {
+      m.elastic_deformation_min_m = std::numeric_limits<double>::infinity();
+      m.elastic_deformation_max_m = -m.elastic_deformation_min_m;
+      for (int s = 0; s < nsteps; ++s)
+        for (int g = 0; g < 2; ++g) {
+          const std::vector<double>& u = M.deformation()[s][g];
+          const std::vector<int>& patch = M.step_geometry(s).gg[g]->cell_patch;
+          for (std::size_t c = 0; c < u.size() && c < patch.size(); ++c)
+            if (patch[c] == kFilmCell) {
+              m.elastic_deformation_min_m = std::min(m.elastic_deformation_min_m, u[c]);
+              m.elastic_deformation_max_m = std::max(m.elastic_deformation_max_m, u[c]);
+            }
+        }
+      if (!std::isfinite(m.elastic_deformation_min_m)) m.elastic_deformation_min_m = m.elastic_deformation_max_m = 0;
+      for (int g = 0; g < 2; ++g) res.snapshot_elastic_deformation_m[g] = M.deformation()[nsteps - 1][g];
+    }
     if (M.thermal_deformation()) {
       m.thermal_deformation_min_m = std::numeric_limits<double>::infinity();
       m.thermal_deformation_max_m = -m.thermal_deformation_min_m;

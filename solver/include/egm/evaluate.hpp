@@ -155,6 +155,8 @@ struct Metrics {                        // over the last period; per interface u
   double thermal_deformation_min_m = 0, thermal_deformation_max_m = 0;
   double bushing_face_rise_max_k = 0, gear_face_rise_max_k = 0;
   double thermal_deformation_change_m = 0;
+  // Elastic deformation (0 without it): over the film cells of the last period (m, + opens the gap).
+  double elastic_deformation_min_m = 0, elastic_deformation_max_m = 0;
   int thermal_updates = 0;              // energy-equation rounds (settling + periods)
 };
 
@@ -180,6 +182,7 @@ struct Result {
   std::array<std::vector<double>, 2> mean_h_m, mean_p_pa, mean_contact_pa, mean_theta;
   std::array<std::vector<double>, 2> mean_temperature_k;  // film passages, thermal only (else empty)
   std::array<std::vector<double>, 2> snapshot_thermal_deformation_m;  // at the snapshot step (film cells; else empty)
+  std::array<std::vector<double>, 2> snapshot_elastic_deformation_m;  // at the snapshot step (film cells; else empty)
   double thermal_time_in_seconds = 0;   // energy-equation solves
 };
 

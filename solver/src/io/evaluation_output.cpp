@@ -59,6 +59,9 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
               {"cavitated_area_percent", m.cavitated_area_percent},
               {"net_flow_error", finite_or_null(m.net_flow_error)},
               {"t_nd", m.t_nd}};
+  j["elastic_deformation"] = {{"on", o.deformation != nullptr && o.elastic},
+                              {"min_um", m.elastic_deformation_min_m * 1e6},
+                              {"max_um", m.elastic_deformation_max_m * 1e6}};
   const double Tin_c = op.temperature_k - 273.15;
   j["thermal"] = {{"on", o.thermal},
                   {"max_film_temperature_c", o.thermal ? m.max_film_temperature_k - 273.15 : Tin_c},
@@ -157,6 +160,20 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     fields.push_back(mtf);
     write_field_png(dir + "/temperature.png", d, pair, grids, tf, "film temperature", "T [C]", 1.0);
     write_field_png(dir + "/mean_temperature.png", d, pair, grids, mtf, "period-averaged film temperature", "T [C]", 1.0);
+  }
+  if (r.snapshot_elastic_deformation_m[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
+      r.snapshot_elastic_deformation_m[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
+    CellField uf{"elastic_deformation_um", {}};
+    for (int g = 0; g < 2; ++g) {
+      const GearGapResult& G = r.snapshot.gears[g];
+      std::vector<double> u(G.problem.h_m.size(), nan);
+      for (std::size_t c = 0; c < u.size(); ++c)
+        if (G.problem.cell_patch[c] == kFilmCell) u[c] = r.snapshot_elastic_deformation_m[g][c] * 1e6;
+      uf.per_gear.push_back(u);
+    }
+    fields.push_back(uf);
+    write_field_png(dir + "/elastic_deformation.png", d, pair, grids, uf,
+                    "elastic deformation, bushing + gears (+ opens the gap)", "u [um]", 1.0);
   }
   if (r.snapshot_thermal_deformation_m[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
       r.snapshot_thermal_deformation_m[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
