@@ -274,7 +274,7 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
   bar.update(1.0, "writing outputs");
   egm::io::write_evaluation_outputs(a.out_dir, d, op, o, r);
   const egm::Metrics& m = r.metrics;
-  char b[600];
+  char b[1600];
   std::snprintf(b, sizeof b,
                 "%s at %.0f bar, %.0f rpm, %.0f C: %s model, contact %s, cavitation %s, deformation %s, thermal %s\n"
                 "status             %s%s%s\n"
@@ -295,6 +295,11 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 m.h_avg_m * 1e6, m.h_max_m * 1e6, m.gni, m.gni_max, m.lambda, m.contact_area_percent,
                 m.cavitated_area_percent);
   out << b;
+  // machine = interfaces x the interface, or (asymmetric) gap A + gap B
+  const double machine_shear = m.asymmetric ? m.gap_a.shear_power_w + m.gap_b.shear_power_w : m.shear_power_w * d.interfaces;
+  const double machine_leakage =
+      m.asymmetric ? m.gap_a.leakage_power_w + m.gap_b.leakage_power_w : m.leakage_power_w * d.interfaces;
+  const double machine_torque = m.asymmetric ? m.gap_a.torque_nm + m.gap_b.torque_nm : m.torque_lateral_nm * d.interfaces;
   std::snprintf(b, sizeof b,
                 "                       interface      machine\n"
                 "shear power        %10.4g   %10.4g  W\n"
@@ -303,12 +308,35 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 "drain leakage      %10.4g   %10.4g  l/min   (eta_lat %.2e)\n"
                 "lateral torque     %10.4g   %10.4g  N m     (T_nd %.3g)\n"
                 "torque breakdown   ideal %.3g N m, lateral gaps %.3g, gear contact %.3g (eta_g 0.94); eta_hm %.4f without journal bearings\n",
-                m.shear_power_w, m.shear_power_w * d.interfaces, m.leakage_power_w, m.leakage_power_w * d.interfaces,
+                m.shear_power_w, machine_shear, m.leakage_power_w, machine_leakage,
                 m.total_power_w, m.machine_total_power_w, m.drain_leakage_m3_per_s * 6e4,
                 m.machine_drain_leakage_m3_per_s * 6e4, m.eta_lat, m.torque_lateral_nm,
-                m.torque_lateral_nm * d.interfaces, m.t_nd, m.torque_ideal_nm, m.torque_lateral_nm * d.interfaces,
+                machine_torque, m.t_nd, m.torque_ideal_nm, machine_torque,
                 m.torque_gear_contact_nm, m.eta_hm);
   out << b;
+  if (m.asymmetric) {  // asymmetric balance: both gaps, the machine = A + B (the table above: gap A)
+    const egm::GapMetrics& A = m.gap_a;
+    const egm::GapMetrics& B = m.gap_b;
+    std::snprintf(b, sizeof b,
+                  "asymmetric balance: gap A (floating block) above; gap B (solid bearing) h_B %.3f um (end of period)\n"
+                  "                       gap A        gap B      machine\n"
+                  "h min / avg / max  %6.3f/%6.3f/%6.3f  %6.3f/%6.3f/%6.3f  um\n"
+                  "shear power        %10.4g   %10.4g   %10.4g  W\n"
+                  "leakage power      %10.4g   %10.4g   %10.4g  W\n"
+                  "total power loss   %10.4g   %10.4g   %10.4g  W\n"
+                  "drain leakage      %10.4g   %10.4g   %10.4g  l/min\n"
+                  "lateral torque     %10.4g   %10.4g   %10.4g  N m\n"
+                  "film force         %10.4g   %10.4g               N (period mean, on the gears' faces)\n"
+                  "contact force      %10.4g   %10.4g               N (contact area %.2f %% / %.2f %%)\n",
+                  r.snapshot_state.hb_m * 1e6, A.h_min_m * 1e6, A.h_avg_m * 1e6, A.h_max_m * 1e6, B.h_min_m * 1e6,
+                  B.h_avg_m * 1e6, B.h_max_m * 1e6, A.shear_power_w, B.shear_power_w, A.shear_power_w + B.shear_power_w,
+                  A.leakage_power_w, B.leakage_power_w, A.leakage_power_w + B.leakage_power_w, A.total_power_w,
+                  B.total_power_w, m.machine_total_power_w, A.drain_leakage_m3_per_s * 6e4,
+                  B.drain_leakage_m3_per_s * 6e4, m.machine_drain_leakage_m3_per_s * 6e4, A.torque_nm, B.torque_nm,
+                  A.torque_nm + B.torque_nm, A.film_force_n, B.film_force_n, A.contact_force_n, B.contact_force_n,
+                  A.contact_area_percent, B.contact_area_percent);
+    out << b;
+  }
   if (o.thermal) {
     std::snprintf(b, sizeof b,
                   "film temperature   max %.2f C, mean %.2f C (inlet %.1f C); heat %.4g W = %.4g convected + %.4g into the "

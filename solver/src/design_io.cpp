@@ -106,6 +106,13 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
     const TomlReader m = r.table("machine");
     d.name = m.string("name", "machine name");
     d.interfaces = m.integer_or("interfaces", 2, 1, 8, "number of identical lateral interfaces");
+    d.balance = m.choice_or("balance", "symmetric", {"symmetric", "asymmetric"}) == "asymmetric"
+                    ? Design::MachineBalance::Asymmetric
+                    : Design::MachineBalance::Symmetric;
+    if (d.asymmetric() && d.interfaces != 2)
+      m.fail(m.has("interfaces") ? "interfaces" : "balance",
+             "an asymmetric machine has exactly 2 lateral interfaces (a floating bushing and a solid bearing); expected "
+             "interfaces = 2, got " + std::to_string(d.interfaces));
     d.stated_displacement_m3 =
         m.number("displacement_cc", Range::open_closed(0, 1e5), "displacement in cm^3/rev") * 1e-6;
     m.finish();

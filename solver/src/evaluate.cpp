@@ -56,6 +56,10 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
+// The march's state: N = 3 (h0, h1, h2 of the bushing; symmetric machines) or
+// N = 4 (h0, h1, h2 of gap A and the solid side's uniform gap h_B; asymmetric).
+template <int N> using VecN = Eigen::Matrix<double, N, 1>;
+template <int N> using MatN = Eigen::Matrix<double, N, N>;
 using Clock = std::chrono::steady_clock;
 
 // Relative size (of the smallest gap) below which a Newton correction of an
@@ -117,6 +121,7 @@ struct StepGeometry {
   std::array<BoundaryPressures, 2> bp;
   std::array<std::vector<std::vector<double>>, 2> modes;  // dh/dt per unit rate of h_k, per cell
   std::array<std::vector<double>, 2> shape_h, shape_dhdt;  // gear-face shaping and its motion
+  std::array<std::vector<std::vector<double>>, 2> mode_b;  // asymmetric: dh_B/dt per unit rate of h_B (ones)
   Vec3 ext = Vec3::Zero();  // tooth spaces and grooves under the face: [F, sum F y, sum F x]
 };
 
@@ -167,13 +172,16 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
 }
 
 // The bushing at one step: films of both gears, contact, and the equilibrium residual.
+// N = 4 (asymmetric): rows/columns 0-2 the floating bushing's equilibria and
+// h0, h1, h2 (gap A), row/column 3 the gears' axial equilibrium and h_B.
+template <int N>
 struct StepEval {
   bool ok = false;
   std::string message;
-  Vec3 residual = Vec3::Zero();  // film + contact + external - balance
-  Mat3 damping = Mat3::Zero();   // d(film load)/d(rates)
-  Mat3 contact_stiffness = Mat3::Zero();
-  Mat3 film_stiffness = Mat3::Zero();   // d(film load)/dh, rates held
+  VecN<N> residual = VecN<N>::Zero();  // film + contact + external - balance (N = 4: [3] = F_A - F_B)
+  MatN<N> damping = MatN<N>::Zero();   // d(film load)/d(rates)
+  MatN<N> contact_stiffness = MatN<N>::Zero();
+  MatN<N> film_stiffness = MatN<N>::Zero();   // d(film load)/dh, rates held
   double film_force = 0, contact_force = 0, contact_area = 0, contact_friction_power = 0;
   double friction_force = 0;     // casing friction F(dh0/dt), resisting the motion (Eq. 3.41)
   std::array<FilmProblem, 2> problem;
@@ -181,10 +189,24 @@ struct StepEval {
   std::array<std::vector<double>, 2> contact_p;
   double h_min = 0, h_max = 0, h_avg = 0;
   double deformation_change = 0;  // max |u_new - u| of the EHD update (m)
+  // gap B (N = 4 only): the solid bearing's films of both gears
+  double film_force_b = 0, contact_force_b = 0, contact_area_b = 0, contact_friction_power_b = 0;
+  std::array<FilmProblem, 2> problem_b;
+  std::array<FilmSolution, 2> film_b;
+  std::array<std::vector<double>, 2> contact_p_b;
+  double h_min_b = 0, h_max_b = 0, h_avg_b = 0;
+  // the thinnest film of the step (both gaps): the Newton limiter's scale
+  double gap_min() const {
+    if constexpr (N == 4) return std::min(h_min, h_min_b);
+    else return h_min;
+  }
 };
 
+template <int N>
 class Marcher {
  public:
+  using Vec = VecN<N>;
+  using Mat = MatN<N>;
   Marcher(const Design& d, const OperatingCondition& op, const ModelOptions& o)
       : d_(d), op_(op), o_(o), pair_(d.gears), plane_{pair_.centre_distance(), pair_.gear().tip_radius()} {
     const double sig = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);
@@ -208,11 +230,13 @@ class Marcher {
     dt_ = period_s_ / o.steps_per_period;
     // force and moment scales for the residual norm
     const double arm = pair_.centre_distance() + pair_.gear().tip_radius();
-    scale_ = Vec3(std::abs(balance_[0]), std::abs(balance_[0]) * arm, std::abs(balance_[0]) * arm);
-    for (int k = 0; k < 3; ++k) scale_[k] = std::max(scale_[k], 1.0);
+    scale_.template head<3>() = Vec3(std::abs(balance_[0]), std::abs(balance_[0]) * arm, std::abs(balance_[0]) * arm);
+    if constexpr (N == 4) scale_[3] = std::abs(balance_[0]);  // the gears' axial force balance
+    for (int k = 0; k < N; ++k) scale_[k] = std::max(scale_[k], 1.0);
     steps_.resize(o.steps_per_period);
     u_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
+    theta_b_.resize(o.steps_per_period);
     T_.resize(o.steps_per_period);
     uT_.resize(o.steps_per_period);
     if (o.deformation && o.thermal && o.thermal_deformation) {
@@ -224,8 +248,8 @@ class Marcher {
     if (d.bushing.type == BushingType::BearingBlock && d.bushing.friction) {
       friction_ = friction_law(*d.bushing.friction, op);
       const Vec2 c = d.bushing.outline_m.centroid();
-      const auto N = plane_.N(c);
-      friction_N_ = Vec3(N[0], N[1], N[2]);
+      const auto Nc = plane_.N(c);
+      friction_N_ = Vec3(Nc[0], Nc[1], Nc[2]);
       friction_w_ = Vec3(1.0, c.y, c.x);
     }
   }
@@ -250,22 +274,25 @@ class Marcher {
       sg.shape_h[g] = h;
       sg.shape_dhdt[g] = dh;
       for (int c = 0; c < n; ++c) {
-        const auto N = plane_.N(gg.centre_bushing_m[c]);
-        for (int k = 0; k < 3; ++k) sg.modes[g][k][c] = N[k];
+        const auto Nc = plane_.N(gg.centre_bushing_m[c]);
+        for (int k = 0; k < 3; ++k) sg.modes[g][k][c] = Nc[k];
       }
+      if constexpr (N == 4) sg.mode_b[g].assign(1, std::vector<double>(n, 1.0));  // gap B: uniform
     }
     sg.ext = external_face_load(d_, pair_, sg, op_);
     return sg;
   }
 
   // Film, contact and equilibrium residual at state h with rates r, at `step`.
-  StepEval eval(int step, const Vec3& h, const Vec3& r, const std::array<std::vector<double>, 2>* theta_guess) {
+  StepEval<N> eval(int step, const Vec& h, const Vec& r, const std::array<std::vector<double>, 2>* theta_guess) {
     const StepGeometry& sg = geometry(step);
-    StepEval E;
+    StepEval<N> E;
     E.h_min = std::numeric_limits<double>::infinity();
     E.h_max = -E.h_min;
     double hsum = 0, asum = 0;
     Vec3 film = Vec3::Zero(), contact = Vec3::Zero();
+    // gap A's load derivatives (N = 4: the top-left block of E's matrices)
+    Mat3 damping = Mat3::Zero(), film_stiffness = Mat3::Zero(), contact_stiffness = Mat3::Zero();
     for (int g = 0; g < 2; ++g) {
       const GapGrid& gg = *sg.gg[g];
       const int n = gg.grid.cells();
@@ -315,15 +342,15 @@ class Marcher {
         const Vec3 w(1.0, pb.y, pb.x);
         film += (S.p_pa[c] - op_.case_pressure_pa) * A * w;
         for (int k = 0; k < 3; ++k) {
-          E.damping.col(k) += S.squeeze_response_pa[k][c] * A * w;
-          E.film_stiffness.col(k) += S.gap_response_pa[k][c] * A * w;
+          damping.col(k) += S.squeeze_response_pa[k][c] * A * w;
+          film_stiffness.col(k) += S.gap_response_pa[k][c] * A * w;
         }
         if (contact_.active()) {
           double pc, dpc, ar;
           contact_.at(pr.h_m[c], &pc, &dpc, &ar);
           E.contact_p[g][c] = pc;
           contact += pc * A * w;
-          for (int k = 0; k < 3; ++k) E.contact_stiffness.col(k) += dpc * sg.modes[g][k][c] * A * w;
+          for (int k = 0; k < 3; ++k) contact_stiffness.col(k) += dpc * sg.modes[g][k][c] * A * w;
           if (pc > contact_threshold_) E.contact_area += A;
           E.contact_friction_power += d_.contact.friction_coefficient * pc * std::abs(pr.u_eta_m_per_s[c]) * A;
         }
@@ -335,6 +362,9 @@ class Marcher {
     }
     E.h_avg = hsum / asum;
     E.contact_area /= asum;
+    if constexpr (N == 4) {
+      if (!eval_gap_b(step, h[3], r[3], E)) return E;
+    }
     if (o_.deformation && o_.elastic) {  // EHD: update this step's deformation from the new pressures (relaxed)
       std::array<std::vector<double>, 2> un;
       o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&E.film[0].p_pa, &E.film[1].p_pa}, op_, un);
@@ -350,7 +380,31 @@ class Marcher {
     }
     E.film_force = film[0];
     E.contact_force = contact[0];
-    E.residual = film + contact + sg.ext - balance_;
+    if constexpr (N == 3) {
+      E.damping = damping;
+      E.film_stiffness = film_stiffness;
+      E.contact_stiffness = contact_stiffness;
+      E.residual = film + contact + sg.ext - balance_;
+    } else {
+      // The gears' axial equilibrium (row 3): gap A's film + contact force on
+      // their A faces against gap B's on their B faces. The tooth spaces push
+      // on no axial face of the gears (they are voids through the width) and
+      // the grooves, the same on both sides (the solid bearing mirrors the
+      // bushing's face), push both faces equally over the same areas: they
+      // cancel and do not appear. R_3 = F_A - F_B > 0 pushes the gears
+      // towards the solid bearing (h_B closes, gap A opens).
+      E.damping.template topLeftCorner<3, 3>() = damping;
+      E.film_stiffness.template topLeftCorner<3, 3>() = film_stiffness;
+      E.contact_stiffness.template topLeftCorner<3, 3>() = contact_stiffness;
+      E.damping.row(3).template head<3>() = damping.row(0);
+      E.film_stiffness.row(3).template head<3>() = film_stiffness.row(0);
+      E.contact_stiffness.row(3).template head<3>() = contact_stiffness.row(0);
+      E.damping(3, 3) = -damping_b_;
+      E.film_stiffness(3, 3) = -film_stiffness_b_;
+      E.contact_stiffness(3, 3) = -contact_stiffness_b_;
+      E.residual.template head<3>() = film + contact + sg.ext - balance_;
+      E.residual[3] = film[0] + contact[0] - (E.film_force_b + E.contact_force_b);
+    }
     if (friction_) {
       // Casing friction on the block's axial motion: an axial force against
       // the velocity v of the block's face centroid c, applied there (force
@@ -361,38 +415,147 @@ class Marcher {
       // h0 back (tested: h1 ran from 3 to 10 um in 14 periods). Its slope
       // -F'(v) w N^T joins the damping d(load)/d(rate): the implicit step's
       // Jacobian, the pseudo-transient settling and the monodromy.
-      const double v = friction_N_.dot(r);
+      //
+      // Asymmetric (N = 4): z normal to the faces, from the solid bearing
+      // towards the floating block; the solid bearing's face at z = 0, the
+      // gears' faces at z_g (B side) and z_g + W (A side, W the face width),
+      // the block's face plane z_b(x, y). Then h_B = z_g and
+      // h_A(x, y) = z_b(x, y) - z_g - W, so the block's absolute axial
+      // velocity at c, what the casing friction sees, is
+      //   v = dz_b/dt = dh_A(c)/dt + dz_g/dt = N(c) . (dh0, dh1, dh2)/dt + dh_B/dt
+      // (gears moving towards the block with the block still: gap A closes as
+      // fast as gap B opens, v = 0). The friction acts on the block only
+      // (rows 0-2); dF/dr_B = F'(v) enters column 3 of those rows.
+      const double v = block_velocity(r);
       E.friction_force = friction_->force_n(v);
-      E.residual -= E.friction_force * friction_w_;
-      E.damping -= friction_->derivative_n_s_per_m(v) * friction_w_ * friction_N_.transpose();
+      const double dF = friction_->derivative_n_s_per_m(v);
+      if constexpr (N == 3) {
+        E.residual -= E.friction_force * friction_w_;
+        E.damping -= dF * friction_w_ * friction_N_.transpose();
+      } else {
+        E.residual.template head<3>() -= E.friction_force * friction_w_;
+        E.damping.template topLeftCorner<3, 3>() -= dF * friction_w_ * friction_N_.transpose();
+        E.damping.col(3).template head<3>() -= dF * friction_w_;
+      }
     }
     E.ok = true;
     return E;
   }
 
-  double norm(const Vec3& R) const { return R.cwiseQuotient(scale_).lpNorm<Eigen::Infinity>(); }
+  // Gap B of an asymmetric machine at `step`: the solid bearing's films of
+  // both gears at the uniform rigid gap hb (rate rb) plus the gears' face
+  // shaping (the gears are shaped alike on both faces), on gap A's grids: the
+  // solid bearing's face is taken as the mirror image of the floating block's
+  // (outline, grooves), and the mirrored problem (the gear turning the other
+  // way seen from that side) is the same Reynolds problem. Boundary, groove
+  // and tooth-space pressures as gap A's; the bushing's roughness and
+  // contact law; no deformation (rigid solid bearing and gear face) and,
+  // with the thermal model, the film at the inlet temperature (isothermal).
+  // Fills E's gap-B fields and the members damping_b_, film_stiffness_b_,
+  // contact_stiffness_b_ (d F_B / d rate, d F_B / d h_B); false on a failed solve.
+  bool eval_gap_b(int step, double hb, double rb, StepEval<N>& E) {
+    const StepGeometry& sg = geometry(step);
+    damping_b_ = film_stiffness_b_ = contact_stiffness_b_ = 0;
+    E.h_min_b = std::numeric_limits<double>::infinity();
+    E.h_max_b = -E.h_min_b;
+    double hsum = 0, asum = 0, film = 0, contact = 0;
+    for (int g = 0; g < 2; ++g) {
+      const GapGrid& gg = *sg.gg[g];
+      const int n = gg.grid.cells();
+      FilmProblem& pr = E.problem_b[g];
+      const FilmProblem& pa = E.problem[g];
+      pr.grid = pa.grid;
+      pr.cell_patch = pa.cell_patch;
+      pr.boundary_fraction = pa.boundary_fraction;
+      pr.edge_xi_lo = pa.edge_xi_lo;
+      pr.edge_xi_hi = pa.edge_xi_hi;
+      pr.patch_pressure_pa = pa.patch_pressure_pa;
+      pr.edge_xi_hi_pressure_pa = pa.edge_xi_hi_pressure_pa;
+      pr.u_xi_m_per_s = pa.u_xi_m_per_s;
+      pr.u_eta_m_per_s = pa.u_eta_m_per_s;
+      pr.h_m.resize(n);
+      pr.dhdt_m_per_s.resize(n);
+      for (int c = 0; c < n; ++c) {
+        pr.h_m[c] = hb + sg.shape_h[g][c];
+        pr.dhdt_m_per_s[c] = rb + sg.shape_dhdt[g][c];
+      }
+      pr.fluid = d_.fluid;
+      pr.temperature_k = op_.temperature_k;
+      pr.sigma1_m = d_.gears.roughness_rq_m;
+      pr.sigma2_m = d_.bushing.roughness_rq_m;
+      if (theta_b_[step][g].size() == static_cast<std::size_t>(n)) pr.initial_theta = theta_b_[step][g];
+      E.film_b[g] = solve_film(pr, o_.film, &sg.mode_b[g], &sg.mode_b[g]);
+      ++film_solves_;
+      const FilmSolution& S = E.film_b[g];
+      if (S.summary.ok() && o_.film.cavitation == CavitationModel::MassConserving) theta_b_[step][g] = S.theta;
+      if (!S.summary.ok()) {
+        E.message = std::string("gap B (solid bearing), ") + (g == 0 ? "drive" : "driven") + " gear: " + S.summary.BriefReport();
+        return false;
+      }
+      E.contact_p_b[g].assign(n, 0.0);
+      for (int c = 0; c < n; ++c) {
+        if (pr.cell_patch[c] != kFilmCell) continue;
+        const double A = pr.film_area(c);
+        film += (S.p_pa[c] - op_.case_pressure_pa) * A;
+        damping_b_ += S.squeeze_response_pa[0][c] * A;
+        film_stiffness_b_ += S.gap_response_pa[0][c] * A;
+        if (contact_.active()) {
+          double pc, dpc, ar;
+          contact_.at(pr.h_m[c], &pc, &dpc, &ar);
+          E.contact_p_b[g][c] = pc;
+          contact += pc * A;
+          contact_stiffness_b_ += dpc * A;
+          if (pc > contact_threshold_) E.contact_area_b += A;
+          E.contact_friction_power_b += d_.contact.friction_coefficient * pc * std::abs(pr.u_eta_m_per_s[c]) * A;
+        }
+        E.h_min_b = std::min(E.h_min_b, pr.h_m[c]);
+        E.h_max_b = std::max(E.h_max_b, pr.h_m[c]);
+        hsum += pr.h_m[c] * A;
+        asum += A;
+      }
+    }
+    E.h_avg_b = hsum / asum;
+    E.contact_area_b /= asum;
+    E.film_force_b = film;
+    E.contact_force_b = contact;
+    return true;
+  }
+  // The floating block's absolute axial velocity at its face centroid (see eval).
+  double block_velocity(const Vec& r) const {
+    if constexpr (N == 3) return friction_N_.dot(r);
+    else return friction_N_.dot(r.template head<3>()) + r[3];
+  }
+
+  double norm(const Vec& R) const { return R.cwiseQuotient(scale_).template lpNorm<Eigen::Infinity>(); }
+  // the bushing's (rows 0-2) and, N = 4, the gears' (row 3) relative residuals
+  double block_norm(const Vec& R) const {
+    return R.template head<3>().cwiseQuotient(scale_.template head<3>()).template lpNorm<Eigen::Infinity>();
+  }
+  double gear_norm(const Vec& R) const { return N == 4 ? std::abs(R[N - 1]) / scale_[N - 1] : 0.0; }
 
   // One implicit (backward Euler) step from h_prev to the state at `step`'s end.
   // h on entry: the predictor; on return: the state at the end of the step.
-  bool implicit_step(int step, double dt, const Vec3& h_prev, Vec3& h, StepEval& E, int* iters, std::string* msg,
+  bool implicit_step(int step, double dt, const Vec& h_prev, Vec& h, StepEval<N>& E, int* iters, std::string* msg,
                      const std::array<std::vector<double>, 2>* theta_guess) {
     for (int it = 0; it < o_.max_step_iterations; ++it) {
-      const Vec3 r = (h - h_prev) / dt;
+      const Vec r = (h - h_prev) / dt;
       E = eval(step, h, r, theta_guess);
       *iters = it + 1;
       if (!E.ok) { *msg = E.message; return false; }
       if (norm(E.residual) <= o_.step_tolerance && E.deformation_change <= o_.ehd_tolerance_m) return true;
       // J = dR/dh + (1/dt) dR/dr
-      const Mat3 J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
-      Vec3 dh = J.fullPivLu().solve(-E.residual);
+      const Mat J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
+      Vec dh = J.fullPivLu().solve(-E.residual);
       // keep the smallest film thickness from collapsing in one step
-      const double hmin = std::max(E.h_min, 1e-9);
-      const double worst = std::max({-dh[0], -dh[1], -dh[2], 0.0});
+      const double hmin = std::max(E.gap_min(), 1e-9);
+      double worst;
+      if constexpr (N == 3) worst = std::max({-dh[0], -dh[1], -dh[2], 0.0});
+      else worst = std::max({-dh[0], -dh[1], -dh[2], -dh[3], 0.0});
       if (worst > 0.5 * hmin + 2 * sigma_) dh *= (0.5 * hmin + 2 * sigma_) / worst;
       h += dh;
       // A correction this small is accepted without a new evaluation (the
       // linearised step is then exact to far below the step tolerance).
-      if (dh.lpNorm<Eigen::Infinity>() < kAcceptCorrection * std::max(hmin, sigma_) &&
+      if (dh.template lpNorm<Eigen::Infinity>() < kAcceptCorrection * std::max(hmin, sigma_) &&
           E.deformation_change <= o_.ehd_tolerance_m)
         return true;
     }
@@ -404,7 +567,7 @@ class Marcher {
   }
 
   // Energy equation of both gears' films of an evaluated step (PHYSICS.md §10).
-  bool solve_thermal(const StepEval& E, std::array<ThermalSolution, 2>& out, std::string* msg) {
+  bool solve_thermal(const StepEval<N>& E, std::array<ThermalSolution, 2>& out, std::string* msg) {
     const auto t0 = Clock::now();
     bool ok = true;
     for (int g = 0; g < 2; ++g) {
@@ -458,7 +621,7 @@ class Marcher {
 
   // Thermal deformation: heat fluxes into the solids of the steps of one
   // update round, then the new face temperature rises and displacements.
-  void add_solid_heat(const StepEval& E, int step, const std::array<ThermalSolution, 2>& T) {
+  void add_solid_heat(const StepEval<N>& E, int step, const std::array<ThermalSolution, 2>& T) {
     if (!thermal_deformation()) return;
     const PanelGrid& F = o_.deformation->bushing().face;
     for (int g = 0; g < 2; ++g) {
@@ -565,7 +728,7 @@ class Marcher {
   const GearPair& pair() const { return pair_; }
   // casing friction at rates r (0 without): at the step's final rates, which a
   // last small Newton correction may have moved from the evaluated ones
-  double friction_force(const Vec3& r) const { return friction_ ? friction_->force_n(friction_N_.dot(r)) : 0.0; }
+  double friction_force(const Vec& r) const { return friction_ ? friction_->force_n(block_velocity(r)) : 0.0; }
   double dt() const { return dt_; }
   double period() const { return period_s_; }
   int film_solves() const { return film_solves_; }
@@ -585,11 +748,14 @@ class Marcher {
   ContactTable contact_;
   std::optional<StribeckFriction> friction_;  // bearing block with [bushing.friction]
   Vec3 friction_N_ = Vec3::Zero(), friction_w_ = Vec3::Zero();  // plane weights and (1, y, x) of the face centroid
-  Vec3 balance_, scale_;
+  Vec3 balance_;
+  Vec scale_;
+  double damping_b_ = 0, film_stiffness_b_ = 0, contact_stiffness_b_ = 0;  // gap B, of the last eval
   double omega_ = 0, period_s_ = 0, dt_ = 0, contact_threshold_ = 0;
   std::vector<StepGeometry> steps_;
   std::vector<std::array<std::vector<double>, 2>> u_;  // EHD deformation per step of the period
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
+  std::vector<std::array<std::vector<double>, 2>> theta_b_;  // the same for gap B (asymmetric)
   std::vector<std::array<std::vector<double>, 2>> T_;  // film temperature per step of the period (thermal)
   double thermal_time_ = 0;
   // thermal deformation: per step displacements; the fluxes of the current
@@ -605,31 +771,44 @@ class Marcher {
 
 }  // namespace
 
-Result evaluate(const Design& d, const OperatingCondition& op, const ModelOptions& o) {
+// The evaluation with an N-dimensional state (N = 3 symmetric, N = 4 asymmetric; see Marcher).
+template <int N>
+Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOptions& o) {
+  using Vec = VecN<N>;
+  using Mat = MatN<N>;
   const auto t0 = Clock::now();
   Result res;
   std::string err;
   if (!o.IsValid(&err)) { res.message = "options: " + err; return res; }
   if (!(op.speed_rad_per_s > 0)) { res.message = "operating condition: speed must be > 0"; return res; }
   try {
-    Marcher M(d, op, o);
+    if constexpr (N == 4) {
+      if (o.initial_state && !(std::isfinite(o.initial_state->hb_m) && o.initial_state->hb_m > 0 &&
+                               std::isfinite(o.initial_state->dhb_m_per_s))) {
+        res.message = "options: initial_state: an asymmetric machine needs a finite solid-side gap hb > 0 and rate";
+        return res;
+      }
+    }
+    Marcher<N> M(d, op, o);
     const int nsteps = o.steps_per_period;
-    Vec3 h_start = o.initial_state ? Vec3(o.initial_state->h0_m, o.initial_state->h1_m, o.initial_state->h2_m)
-                                   : Vec3::Constant(o.initial_gap_m);
-    Vec3 h = h_start;
+    Vec h_start;
+    h_start.template head<3>() = o.initial_state ? Vec3(o.initial_state->h0_m, o.initial_state->h1_m, o.initial_state->h2_m)
+                                                 : Vec3::Constant(o.initial_gap_m);
+    if constexpr (N == 4) h_start[3] = o.initial_state ? o.initial_state->hb_m : o.initial_gap_m;
+    Vec h = h_start;
     std::array<std::vector<double>, 2> theta_guess;
-    Mat3 B = Mat3::Zero();
-    Vec3 last_G = Vec3::Zero(), last_start = Vec3::Zero();
+    Mat B = Mat::Zero();
+    Vec last_G = Vec::Zero(), last_start = Vec::Zero();
     // line search on the period map: the last accepted start, its residual and the correction taken from it
     double accepted_gnorm = std::numeric_limits<double>::infinity();
-    Vec3 accepted_start = Vec3::Zero(), accepted_step = Vec3::Zero();
+    Vec accepted_start = Vec::Zero(), accepted_step = Vec::Zero();
     int halvings = 0;
-    Vec3 last_period_G = Vec3::Zero();  // h_end - h_start of the last period marched
+    Vec last_period_G = Vec::Zero();  // h_end - h_start of the last period marched
     double thermal_omega = std::sqrt(o.thermal_relaxation), last_dT = std::numeric_limits<double>::infinity();
     std::vector<double> aitken_r;  // the last period's temperature changes (Aitken)
     bool thermal_frozen = false;
     std::vector<StepRecord> period;
-    StepEval E;
+    StepEval<N> E;
     // Phase 1: the period-averaged quasi-static equilibrium (rates zero) on a
     // quarter of the steps, by pseudo-transient continuation: backward-Euler
     // steps of the averaged motion (C/dtau + K) dh = -R with dtau doubling
@@ -643,24 +822,24 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     // state (quasi-static), settle again, until the temperatures change less
     // than the tolerance (or max_thermal_settling rounds).
     const int rounds = !o.quasi_static_start ? 0 : o.thermal ? o.max_thermal_settling : 1;
-    std::vector<StepEval> settled(nsteps);  // the settling steps' last evaluations (thermal)
+    std::vector<StepEval<N>> settled(nsteps);  // the settling steps' last evaluations (thermal)
     for (int round = 0; round < rounds; ++round) {
     // after a temperature update the state is near its equilibrium: start
     // with a long pseudo step (Newton-like) instead of the physical settling
     double dtau = round == 0 ? M.period() : 64 * M.period(), last_norm = -1;
     for (int it = 0; it < 60; ++it) {
-      Vec3 Rbar = Vec3::Zero();
-      Mat3 Kbar = Mat3::Zero(), Cbar = Mat3::Zero();
+      Vec Rbar = Vec::Zero();
+      Mat Kbar = Mat::Zero(), Cbar = Mat::Zero();
       double hmin = 1e9;
       bool ok = true;
       for (int s = stride - 1; s < nsteps; s += stride) {
-        StepEval Es = M.eval(s, h, Vec3::Zero(), nullptr);
+        StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr);
         if (!Es.ok) { ok = false; break; }
         if (o.thermal) settled[s] = Es;
         Rbar += Es.residual / navg;
         Kbar += (Es.film_stiffness + Es.contact_stiffness) / navg;
         Cbar += Es.damping / navg;
-        hmin = std::min(hmin, Es.h_min);
+        hmin = std::min(hmin, Es.gap_min());
       }
       if (!ok) {  // back off towards the last good state with a smaller pseudo step
         h = 0.5 * (h + h_start);
@@ -684,10 +863,23 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       // grow the pseudo step while the residual does not blow up
       if (last_norm > 0) dtau *= nrm < 1.5 * last_norm ? 2.0 : 0.25;
       last_norm = nrm;
-      Vec3 dh = (Cbar / dtau + Kbar).fullPivLu().solve(-Rbar);
+      if constexpr (N == 4) {
+        // Gap B is uniform: until its asperities touch, its load is what the
+        // boundary pressures impose (no wedge), the same at any h_B, and its
+        // computed stiffness d F_B / d h_B is noise that may take either sign.
+        // With the wrong sign (K33 against the squeeze term C33) the long
+        // pseudo steps would march h_B away from the equilibrium (tested:
+        // Case 2, 62 bar, from 5 to 13.5 um, where gap B's contact takes the
+        // load at 1.2 um); drop it there, so that h_B moves as the settling
+        // motion (squeeze-limited, clipped by lim) until contact gives it a
+        // stiffness. (The settling only: the march's steps are dominated by
+        // C / dt.)
+        if (Kbar(3, 3) * Cbar(3, 3) < 0) Kbar(3, 3) = 0;
+      }
+      Vec dh = (Cbar / dtau + Kbar).fullPivLu().solve(-Rbar);
       if (!dh.allFinite()) break;
       const double lim = 0.5 * std::max(hmin, M.sigma());
-      if (dh.lpNorm<Eigen::Infinity>() > lim) dh *= lim / dh.lpNorm<Eigen::Infinity>();
+      if (dh.template lpNorm<Eigen::Infinity>() > lim) dh *= lim / dh.template lpNorm<Eigen::Infinity>();
       h += dh;
       if (o.on_progress) o.on_progress(std::min(0.2, 0.01 * (it + 1)), "settling the bushing");
     }
@@ -696,7 +888,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     // nearest settling step below, and their own from the first period)
     double dT = 0;
     for (int s = stride - 1; s < nsteps; s += stride) {
-      const StepEval& Es = settled[s];  // evaluated at the settled state
+      const StepEval<N>& Es = settled[s];  // evaluated at the settled state
       std::array<ThermalSolution, 2> Ts;
       std::string msg;
       if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) { dT = 0; break; }  // the march reports what fails
@@ -708,7 +900,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     // before), and let the settling close it again
     double closure = 0;
     M.update_thermal_deformation(round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation), &res.metrics, &closure);
-    h += Vec3::Constant(closure);
+    h.template head<3>() += Vec3::Constant(closure);  // (gap A's: the bushing's face and the gears' A faces)
     h_start = h;
     res.metrics.thermal_updates++;
     res.metrics.temperature_change_k = dT;
@@ -723,7 +915,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         if ((s + 1) % stride != 0) M.copy_temperature(s, std::min(nsteps - 1, (s / stride + 1) * stride - 1));
       for (int s = 0; s < nsteps; ++s) {
         if ((s + 1) % stride == 0) continue;
-        const StepEval Es = M.eval(s, h, Vec3::Zero(), nullptr);
+        const StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr);
         std::array<ThermalSolution, 2> Ts;
         std::string msg;
         if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) break;  // the march reports what fails
@@ -734,18 +926,22 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     res.start_state.h0_m = h_start[0];
     res.start_state.h1_m = h_start[1];
     res.start_state.h2_m = h_start[2];
+    if constexpr (N == 4) res.start_state.hb_m = h_start[3];
     // Phase 2: march full periods by backward Euler; Newton/Broyden on the
     // period map G(h_start) = h_end - h_start until periodic.
-    Vec3 rate = Vec3::Zero();
+    Vec rate = Vec::Zero();
     if (o.initial_state && !o.quasi_static_start)  // the carried state's motion predicts the first step
-      rate = Vec3(o.initial_state->dh0_m_per_s, o.initial_state->dh1_m_per_s, o.initial_state->dh2_m_per_s);
+    {
+      rate.template head<3>() = Vec3(o.initial_state->dh0_m_per_s, o.initial_state->dh1_m_per_s, o.initial_state->dh2_m_per_s);
+      if constexpr (N == 4) rate[3] = o.initial_state->dhb_m_per_s;
+    }
     for (int per = 0; per < o.max_periods; ++per) {
       res.periods = per + 1;
       period.clear();
       const double dt = M.dt();
-      Vec3 hp = h_start;
+      Vec hp = h_start;
       h = h_start;
-      Mat3 monodromy = Mat3::Identity();  // d h_end / d h_start along the march
+      Mat monodromy = Mat::Identity();  // d h_end / d h_start along the march
       // bushing-frame period averages, accumulated on the end-angle grids
       std::array<std::vector<double>, 2> acc_h, acc_p, acc_c, acc_t, acc_n, acc_np, acc_T;
       for (int g = 0; g < 2; ++g) {
@@ -763,10 +959,10 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         // A step that does not reach equilibrium is retried as 2, then 4
         // substeps (the forcing held at the step's end angle).
         for (int sub = 2; !stepped && sub <= 4; sub *= 2) {
-          Vec3 hs = hp;
+          Vec hs = hp;
           stepped = true;
           for (int k = 0; k < sub && stepped; ++k) {
-            Vec3 h_prev_sub = hs;
+            Vec h_prev_sub = hs;
             stepped = M.implicit_step(s, dt / sub, h_prev_sub, hs, E, &iters, &msg, guess);
           }
           if (stepped) h = hs;
@@ -789,7 +985,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         if (o.thermal) M.add_solid_heat(E, s, period_T[s]);
         // backward Euler R(h1, (h1 - h0)/dt) = 0  =>  dh1/dh0 = J^-1 C / dt
         {
-          const Mat3 J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
+          const Mat J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
           monodromy = J.fullPivLu().solve(E.damping / dt) * monodromy;
         }
         // warm start of the next JFO solve: this step's theta, turned with the gear by one step
@@ -836,6 +1032,18 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         rec.balance_force_n = M.balance()[0];
         rec.friction_force_n = M.friction_force(rate);
         rec.residual = M.norm(E.residual);
+        if (o.verify_step_equilibrium) {
+          // the equilibrium at the step's final state and rates (E is the
+          // last evaluation, before a last small accepted correction)
+          const StepEval<N> V = M.eval(s, h, rate, nullptr);
+          if (V.ok) {
+            rec.verified_residual = M.norm(V.residual);
+            rec.block_residual = M.block_norm(V.residual);
+            rec.gear_residual = M.gear_norm(V.residual);
+          } else {
+            rec.verified_residual = std::numeric_limits<double>::infinity();
+          }
+        }
         rec.iterations = iters;
         rec.h_min_m = E.h_min;
         rec.h_max_m = E.h_max;
@@ -859,6 +1067,36 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         rec.torque_nm = fr.torque_nm + E.contact_friction_power / op.speed_rad_per_s;
         rec.cavitated_area_fraction = fr.cavitated_area_fraction;
         rec.net_flow_error = fr.net_flow_error;
+        if constexpr (N == 4) {  // gap B and the gears' balance
+          rec.hb_m = h[3];
+          rec.dhb_m_per_s = rate[3];
+          rec.film_force_b_n = E.film_force_b;
+          rec.contact_force_b_n = E.contact_force_b;
+          if (!o.verify_step_equilibrium) {
+            rec.block_residual = M.block_norm(E.residual);
+            rec.gear_residual = M.gear_norm(E.residual);
+          }
+          rec.h_min_b_m = E.h_min_b;
+          rec.h_max_b_m = E.h_max_b;
+          rec.h_avg_b_m = E.h_avg_b;
+          rec.contact_area_fraction_b = E.contact_area_b;
+          FixedGapResult fb;
+          fb.interfaces = d.interfaces;
+          for (int g = 0; g < 2; ++g) {
+            GearGapResult& G = fb.gears[g];
+            G.gap = M.step_geometry(s).gg[g];
+            G.problem = E.problem_b[g];
+            G.film = E.film_b[g];
+            summarize_gear_gap(M.pair(), op, o.film, G);
+          }
+          combine_gears(fb);
+          rec.drain_leakage_b_m3_per_s = fb.drain_leakage_m3_per_s;
+          rec.leakage_power_b_w = fb.leakage_power_w;
+          rec.shear_power_b_w = fb.shear_power_w + E.contact_friction_power_b;
+          rec.torque_b_nm = fb.torque_nm + E.contact_friction_power_b / op.speed_rad_per_s;
+          rec.cavitated_area_fraction_b = fb.cavitated_area_fraction;
+          rec.net_flow_error = std::max(rec.net_flow_error, fb.net_flow_error);
+        }
         if (o.thermal) {
           double area = 0, tsum = 0;
           for (int g = 0; g < 2; ++g) {
@@ -908,6 +1146,10 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
           res.snapshot_state.dh0_m_per_s = rate[0];
           res.snapshot_state.dh1_m_per_s = rate[1];
           res.snapshot_state.dh2_m_per_s = rate[2];
+          if constexpr (N == 4) {
+            res.snapshot_state.hb_m = h[3];
+            res.snapshot_state.dhb_m_per_s = rate[3];
+          }
         }
         hp = h;
         if (o.on_progress)
@@ -920,11 +1162,11 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       // judged on the Newton correction, the estimated distance to it.
       // Its Jacobian is the monodromy matrix M - I, propagated exactly (to
       // the linearisation) through the implicit steps.
-      const Vec3 G = h - h_start;
+      const Vec G = h - h_start;
       const double hbar = std::max(h.mean(), 1e-9);
       if (o.periodic_solver == ModelOptions::PeriodicSolver::PlainMarch) {
         // the motion in time: the next period starts where this one ended
-        res.periodic_error = G.lpNorm<Eigen::Infinity>() / hbar;
+        res.periodic_error = G.template lpNorm<Eigen::Infinity>() / hbar;
         last_period_G = G;
         double dT = 0, dU = 0;
         if (o.thermal) {
@@ -937,13 +1179,14 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         // monodromy predicts (reported, not taken: a slowly creeping block
         // drifts little per period yet may be far from it)
         {
-          const Mat3 Bm = monodromy - Mat3::Identity();
+          const Mat Bm = monodromy - Mat::Identity();
           const double mu = 0.05 * std::max(Bm.norm(), 1e-12);
-          const Vec3 est = (Bm.transpose() * Bm + mu * mu * Mat3::Identity()).ldlt().solve(-Bm.transpose() * G);
+          const Vec est = (Bm.transpose() * Bm + mu * mu * Mat::Identity()).ldlt().solve(-Bm.transpose() * G);
           char b[200];
           std::snprintf(b, sizeof b, "plain march: drift %.2e of the mean gap in the last period; the periodic state is "
-                        "an estimated %.3g um away (largest of h0, h1, h2)", res.periodic_error,
-                        est.allFinite() ? est.lpNorm<Eigen::Infinity>() * 1e6 : std::numeric_limits<double>::infinity());
+                        "an estimated %.3g um away (largest of h0, h1, h2%s)", res.periodic_error,
+                        est.allFinite() ? est.template lpNorm<Eigen::Infinity>() * 1e6 : std::numeric_limits<double>::infinity(),
+                        N == 4 ? ", h_B" : "");
           res.message = b;
         }
         if (res.periodic_error <= o.periodic_tolerance && dT <= o.thermal_tolerance_k &&
@@ -954,11 +1197,11 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
         h_start = h;
         continue;
       }
-      B = monodromy - Mat3::Identity();
+      B = monodromy - Mat::Identity();
       // plus the secant condition of the last period-map step (Broyden), which
       // corrects what the linearisation misses along that direction
       if (per > 0) {
-        const Vec3 ds = h_start - last_start, dG = G - last_G;
+        const Vec ds = h_start - last_start, dG = G - last_G;
         if (ds.squaredNorm() > 0) B += (dG - B * ds) * ds.transpose() / ds.squaredNorm();
       }
       last_start = h_start;
@@ -968,9 +1211,9 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       // periods, e.g. with a low-viscosity fluid) it falls back to a
       // damped plain march instead of an unbounded correction.
       const double mu = 0.05 * std::max(B.norm(), 1e-12);
-      Vec3 step = (B.transpose() * B + mu * mu * Mat3::Identity()).ldlt().solve(-B.transpose() * G);
+      Vec step = (B.transpose() * B + mu * mu * Mat::Identity()).ldlt().solve(-B.transpose() * G);
       if (!step.allFinite()) step = G;  // plain march
-      res.periodic_error = std::max(G.lpNorm<Eigen::Infinity>(), step.lpNorm<Eigen::Infinity>()) / hbar;
+      res.periodic_error = std::max(G.template lpNorm<Eigen::Infinity>(), step.template lpNorm<Eigen::Infinity>()) / hbar;
       // once per period: the temperatures of this period's films for the next
       double dT = 0, dU = 0;
       if (o.thermal) {
@@ -1025,7 +1268,7 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       // non-smooth map, where contact and cavitation switch on and off, and
       // can cycle), go back along that correction by halves, at most twice,
       // before accepting a worse start.
-      const double gnorm = G.lpNorm<Eigen::Infinity>();
+      const double gnorm = G.template lpNorm<Eigen::Infinity>();
       last_period_G = G;
       // (only while the temperatures hold still: their update changes the map)
       if (gnorm > accepted_gnorm && halvings < 2 && (!o.thermal || last_dT <= o.thermal_tolerance_k)) {
@@ -1039,8 +1282,8 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       accepted_start = h_start;
       // never much further than the march itself went (a strongly contracting
       // period map makes the step the plain march h_start <- h_end)
-      const double lim = std::max(0.5 * hbar, 1.5 * G.lpNorm<Eigen::Infinity>());
-      if (step.lpNorm<Eigen::Infinity>() > lim) step *= lim / step.lpNorm<Eigen::Infinity>();
+      const double lim = std::max(0.5 * hbar, 1.5 * G.template lpNorm<Eigen::Infinity>());
+      if (step.template lpNorm<Eigen::Infinity>() > lim) step *= lim / step.template lpNorm<Eigen::Infinity>();
       accepted_step = step;
       h_start += step;
     }
@@ -1054,10 +1297,14 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
       // Where it is still moving: a gap that keeps opening (or closing) at one
       // corner period after period is a moment the balance does not hold.
       int k = 0;
-      for (int i = 1; i < 3; ++i)
+      for (int i = 1; i < N; ++i)
         if (std::abs(last_period_G[i]) > std::abs(last_period_G[k])) k = i;
-      std::snprintf(b, sizeof b, "; the gap at T%d still %s by %.3g um per period", k,
-                    last_period_G[k] > 0 ? "opens" : "closes", std::abs(last_period_G[k]) * 1e6);
+      if (k < 3)
+        std::snprintf(b, sizeof b, "; the gap at T%d still %s by %.3g um per period", k,
+                      last_period_G[k] > 0 ? "opens" : "closes", std::abs(last_period_G[k]) * 1e6);
+      else
+        std::snprintf(b, sizeof b, "; the solid side's gap h_B still %s by %.3g um per period",
+                      last_period_G[k] > 0 ? "opens" : "closes", std::abs(last_period_G[k]) * 1e6);
       res.message += b;
       if (!plain.empty()) res.message += "; " + plain;
     }
@@ -1109,13 +1356,50 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
     m.total_power_w = m.shear_power_w + m.leakage_power_w;
     m.machine_total_power_w = m.total_power_w * d.interfaces;
     m.machine_drain_leakage_m3_per_s = m.drain_leakage_m3_per_s * d.interfaces;
+    double machine_lateral_torque = m.torque_lateral_nm * d.interfaces;
+    if constexpr (N == 4) {
+      // per gap over the last period; the machine = gap A + gap B
+      m.asymmetric = true;
+      GapMetrics& a = m.gap_a;
+      GapMetrics& b = m.gap_b;
+      a.h_min_m = b.h_min_m = 1e9;
+      for (const StepRecord& r : period) {
+        a.h_min_m = std::min(a.h_min_m, r.h_min_m);
+        a.h_avg_m += r.h_avg_m / n;
+        a.h_max_m = std::max(a.h_max_m, r.h_max_m);
+        a.film_force_n += r.film_force_n / n;
+        a.contact_force_n += r.contact_force_n / n;
+        b.h_min_m = std::min(b.h_min_m, r.h_min_b_m);
+        b.h_avg_m += r.h_avg_b_m / n;
+        b.h_max_m = std::max(b.h_max_m, r.h_max_b_m);
+        b.shear_power_w += r.shear_power_b_w / n;
+        b.leakage_power_w += r.leakage_power_b_w / n;
+        b.drain_leakage_m3_per_s += r.drain_leakage_b_m3_per_s / n;
+        b.torque_nm += r.torque_b_nm / n;
+        b.film_force_n += r.film_force_b_n / n;
+        b.contact_force_n += r.contact_force_b_n / n;
+        b.contact_area_percent += 100 * r.contact_area_fraction_b / n;
+        b.cavitated_area_percent += 100 * r.cavitated_area_fraction_b / n;
+      }
+      a.shear_power_w = m.shear_power_w;
+      a.leakage_power_w = m.leakage_power_w;
+      a.total_power_w = m.total_power_w;
+      a.drain_leakage_m3_per_s = m.drain_leakage_m3_per_s;
+      a.torque_nm = m.torque_lateral_nm;
+      a.contact_area_percent = m.contact_area_percent;
+      a.cavitated_area_percent = m.cavitated_area_percent;
+      b.total_power_w = b.shear_power_w + b.leakage_power_w;
+      m.machine_total_power_w = a.total_power_w + b.total_power_w;
+      m.machine_drain_leakage_m3_per_s = a.drain_leakage_m3_per_s + b.drain_leakage_m3_per_s;
+      machine_lateral_torque = a.torque_nm + b.torque_nm;
+    }
     const double sig = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);
     m.lambda = sig > 0 ? m.h_min_m / sig : std::numeric_limits<double>::infinity();
     const GearPair pair(d.gears);
     const double dp = op.outlet_pressure_pa - op.inlet_pressure_pa;
     m.torque_ideal_nm = dp * pair.displacement_m3() / (2 * kPi);
     m.torque_gear_contact_nm = (1 - 0.94) / 0.94 * 0.5 * m.torque_ideal_nm;
-    m.eta_hm = m.torque_ideal_nm / (m.torque_ideal_nm + m.torque_lateral_nm * d.interfaces + m.torque_gear_contact_nm);
+    m.eta_hm = m.torque_ideal_nm / (m.torque_ideal_nm + machine_lateral_torque + m.torque_gear_contact_nm);
     m.eta_lat = m.machine_drain_leakage_m3_per_s / (pair.displacement_m3() * op.speed_rad_per_s / (2 * kPi));
     // T_nd = mean shear stress on the gear faces / (mu omega) (Eq. 9.1)
     double film_area = 0, r_moment = 0;
@@ -1137,6 +1421,10 @@ Result evaluate(const Design& d, const OperatingCondition& op, const ModelOption
   }
   res.wall_time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;
+}
+
+Result evaluate(const Design& d, const OperatingCondition& op, const ModelOptions& o) {
+  return d.asymmetric() ? evaluate_n<4>(d, op, o) : evaluate_n<3>(d, op, o);
 }
 
 }  // namespace egm

@@ -125,6 +125,15 @@ struct Design {
   std::string name;
   std::string source_path;              // file it was read from
   int interfaces = 2;                   // identical lateral interfaces in the machine
+  // [machine] balance: "symmetric" (default: `interfaces` identical floating
+  // bushings, each balanced on its own) or "asymmetric" (PHYSICS.md §11, Case
+  // 2, seed Ch. 7): the bushing of this file floats on one side (gap A), a
+  // solid bearing pressed on its cover on the other (gap B: flat, parallel to
+  // the gear faces, the mirror image of the bushing's face with its grooves,
+  // the bushing's roughness), the gears float axially between the two.
+  // Needs interfaces = 2.
+  enum class MachineBalance { Symmetric, Asymmetric } balance = MachineBalance::Symmetric;
+  bool asymmetric() const { return balance == MachineBalance::Asymmetric; }
   double stated_displacement_m3 = 0;    // per revolution, as stated by the maker
   GearSpec gears;
   BushingSpec bushing;

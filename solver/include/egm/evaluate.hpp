@@ -11,6 +11,14 @@
 // the periodic steady state (one tooth pitch) is found by a Newton/Broyden
 // iteration on the period map (PHYSICS.md §12). Metrics are averaged over the
 // last period (§13).
+//
+// Asymmetric machines (Design::balance, Case 2, seed Ch. 7): the state is
+// (h0, h1, h2, h_B), h_B the uniform rigid gap between the gears and a solid
+// bearing on the other side (gap B, solved with each step for both gears);
+// the fourth equation is the gears' axial equilibrium (gap A's film + contact
+// force on the gears = gap B's), the casing friction sees the block's
+// absolute velocity dh_A(centroid)/dt + dh_B/dt, the implicit step and the
+// period map are 4 x 4. Symmetric designs run the 3-DOF path unchanged.
 #include <array>
 #include <functional>
 #include <memory>
@@ -79,6 +87,13 @@ struct ModelOptions {
   // the linearised period map predicts.
   enum class PeriodicSolver { Newton, PlainMarch } periodic_solver = PeriodicSolver::Newton;
   double h_min_m = 1e-8;                // states below this are rejected (the surfaces would overlap)
+  // Checking: re-evaluate every accepted step of the march at its final state
+  // and rates (one more film solve per gear and gap; it also refreshes that
+  // step's JFO warm start and, with EHD, relaxes its deformation once more)
+  // and record that equilibrium residual (StepRecord::verified_residual and,
+  // asymmetric, block_residual / gear_residual). Off: the records hold the
+  // step's last evaluation, before its last small accepted correction.
+  bool verify_step_equilibrium = false;
   // Thermal coupling (egm/thermal.hpp, PHYSICS.md §10): each step of the
   // period has its own film temperature field (on that step's grid), used by
   // the film solve (viscosity, density per cell). It is updated from the
@@ -118,6 +133,7 @@ struct StepRecord {
   double film_force_n = 0, contact_force_n = 0, face_force_n = 0, balance_force_n = 0;
   double friction_force_n = 0;          // casing friction F(v) resisting the motion, v the axial velocity of the face centroid (bearing blocks, Eq. 3.41)
   double residual = 0;                  // of the step's equilibrium, relative
+  double verified_residual = -1;        // at the step's final state (ModelOptions::verify_step_equilibrium; else -1)
   int iterations = 0;
   double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;
   double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
@@ -125,6 +141,27 @@ struct StepRecord {
   // thermal (0 when isothermal): from this step's film, both gears
   double max_film_temperature_k = 0, mean_film_temperature_k = 0;
   double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0;
+  // Asymmetric machines only (0 otherwise; Design::balance): everything above
+  // is gap A (the floating bushing's side); these are the solid bearing's gap
+  // B (uniform rigid gap h_b, both gears' films and contact) and the gears'
+  // axial equilibrium. residual is then the largest of the bushing's three
+  // relative residuals (block_residual) and gear_residual = |F_A - F_B| /
+  // balance force, F the film + contact force of a gap on the gears' faces.
+  double hb_m = 0, dhb_m_per_s = 0;
+  double film_force_b_n = 0, contact_force_b_n = 0;
+  double block_residual = 0, gear_residual = 0;
+  double h_min_b_m = 0, h_max_b_m = 0, h_avg_b_m = 0;
+  double drain_leakage_b_m3_per_s = 0, leakage_power_b_w = 0, shear_power_b_w = 0, torque_b_nm = 0;
+  double contact_area_fraction_b = 0, cavitated_area_fraction_b = 0;
+};
+
+// One lateral gap of an asymmetric machine over the last period (both gears).
+struct GapMetrics {
+  double h_min_m = 0, h_avg_m = 0, h_max_m = 0;
+  double shear_power_w = 0, leakage_power_w = 0, total_power_w = 0;  // shear includes asperity friction
+  double drain_leakage_m3_per_s = 0, torque_nm = 0;
+  double film_force_n = 0, contact_force_n = 0;  // period means, on the gears' faces
+  double contact_area_percent = 0, cavitated_area_percent = 0;
 };
 
 struct Metrics {                        // over the last period; per interface unless "machine"
@@ -156,6 +193,11 @@ struct Metrics {                        // over the last period; per interface u
   double bushing_face_rise_max_k = 0, gear_face_rise_max_k = 0;
   double thermal_deformation_change_m = 0;
   int thermal_updates = 0;              // energy-equation rounds (settling + periods)
+  // Asymmetric machines (Design::balance): the fields above marked "per
+  // interface" are gap A (floating bushing); the machine totals (power,
+  // drain leakage, lateral torque in eta_hm, eta_lat) are gap A + gap B.
+  bool asymmetric = false;
+  GapMetrics gap_a, gap_b;              // (both filled only when asymmetric)
 };
 
 struct Result {

@@ -91,6 +91,9 @@ BoundaryPressures boundary_pressures(const Design& d, const GearPair& pair, cons
 struct BushingState {
   double h0_m = 0, h1_m = 0, h2_m = 0;
   double dh0_m_per_s = 0, dh1_m_per_s = 0, dh2_m_per_s = 0;
+  // Asymmetric machines only (Design::balance): the uniform gap between the
+  // gears and the solid bearing (gap B) and its rate; unused otherwise.
+  double hb_m = 0, dhb_m_per_s = 0;
 };
 
 // Plane through the three tracking points, evaluated at a bushing-frame point.

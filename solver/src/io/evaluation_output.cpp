@@ -76,6 +76,23 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                                            {"bushing_face_rise_max_k", m.bushing_face_rise_max_k},
                                            {"gear_face_rise_max_k", m.gear_face_rise_max_k},
                                            {"last_change_um", m.thermal_deformation_change_m * 1e6}}}};
+  if (m.asymmetric) {
+    // asymmetric machine: "interface" and "gap" above are gap A (floating
+    // block); per gap here, "machine" is gap A + gap B
+    auto gap = [](const GapMetrics& g) {
+      return json{{"h_min_um", g.h_min_m * 1e6}, {"h_avg_um", g.h_avg_m * 1e6}, {"h_max_um", g.h_max_m * 1e6},
+                  {"shear_power_w", g.shear_power_w}, {"leakage_power_w", g.leakage_power_w},
+                  {"total_power_w", g.total_power_w}, {"drain_leakage_l_per_min", g.drain_leakage_m3_per_s * 6e4},
+                  {"lateral_torque_nm", g.torque_nm}, {"film_force_n", g.film_force_n},
+                  {"contact_force_n", g.contact_force_n}, {"contact_area_percent", g.contact_area_percent},
+                  {"cavitated_area_percent", g.cavitated_area_percent}};
+    };
+    j["balance"] = "asymmetric";
+    j["end_state_hb_um"] = r.snapshot_state.hb_m * 1e6;
+    j["gap_a"] = gap(m.gap_a);
+    j["gap_b"] = gap(m.gap_b);
+    j["machine"]["torque_lateral_gaps_nm"] = m.gap_a.torque_nm + m.gap_b.torque_nm;
+  }
   return j.dump(2);
 }
 
@@ -92,8 +109,14 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     csv << "period,shaft_angle_deg,h0_um,h1_um,h2_um,dh0_um_per_s,dh1_um_per_s,dh2_um_per_s,film_force_n,contact_force_n,"
            "face_force_n,balance_force_n,residual,iterations,h_min_um,h_avg_um,h_max_um,gni,drain_leakage_l_per_min,"
            "leakage_power_w,shear_power_w,torque_nm,contact_area_percent,cavitated_area_percent,"
-           "max_film_temperature_c,mean_film_temperature_c,heat_generated_w,heat_convected_w,heat_to_solids_w,friction_force_n\n";
-    for (const StepRecord& s : r.history)
+           "max_film_temperature_c,mean_film_temperature_c,heat_generated_w,heat_convected_w,heat_to_solids_w,friction_force_n";
+    // asymmetric machines: gap B (solid bearing) and the balance of the gears
+    const bool asym = r.metrics.asymmetric;
+    if (asym)
+      csv << ",hb_um,dhb_um_per_s,film_force_b_n,contact_force_b_n,block_residual,gear_residual,h_min_b_um,h_avg_b_um,"
+             "h_max_b_um,drain_leakage_b_l_per_min,leakage_power_b_w,shear_power_b_w,torque_b_nm,contact_area_b_percent";
+    csv << '\n';
+    for (const StepRecord& s : r.history) {
       csv << s.period << ',' << s.phi_deg << ',' << s.h_m[0] * 1e6 << ',' << s.h_m[1] * 1e6 << ',' << s.h_m[2] * 1e6 << ','
           << s.dh_m_per_s[0] * 1e6 << ',' << s.dh_m_per_s[1] * 1e6 << ',' << s.dh_m_per_s[2] * 1e6 << ','
           << s.film_force_n << ',' << s.contact_force_n << ',' << s.face_force_n << ',' << s.balance_force_n << ','
@@ -102,7 +125,14 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
           << s.shear_power_w << ',' << s.torque_nm << ',' << 100 * s.contact_area_fraction << ','
           << 100 * s.cavitated_area_fraction << ',' << (o.thermal ? s.max_film_temperature_k - 273.15 : 0.0) << ','
           << (o.thermal ? s.mean_film_temperature_k - 273.15 : 0.0) << ',' << s.heat_generated_w << ','
-          << s.heat_convected_w << ',' << s.heat_to_solids_w << ',' << s.friction_force_n << '\n';
+          << s.heat_convected_w << ',' << s.heat_to_solids_w << ',' << s.friction_force_n;
+      if (asym)
+        csv << ',' << s.hb_m * 1e6 << ',' << s.dhb_m_per_s * 1e6 << ',' << s.film_force_b_n << ',' << s.contact_force_b_n
+            << ',' << s.block_residual << ',' << s.gear_residual << ',' << s.h_min_b_m * 1e6 << ',' << s.h_avg_b_m * 1e6
+            << ',' << s.h_max_b_m * 1e6 << ',' << s.drain_leakage_b_m3_per_s * 6e4 << ',' << s.leakage_power_b_w << ','
+            << s.shear_power_b_w << ',' << s.torque_b_nm << ',' << 100 * s.contact_area_fraction_b;
+      csv << '\n';
+    }
   }
   std::vector<const GapGrid*> grids;
   for (const GearGapResult& G : r.snapshot.gears)

@@ -1,0 +1,216 @@
+// The asymmetric machine (issue 10, PHYSICS.md §11, seed Ch. 7): a floating
+// bearing block on one side (gap A, 3 DOF, casing friction), a solid bearing
+// on the other (gap B, uniform rigid gap h_B), the gears floating axially
+// between the two; designs/case2_asymmetric.toml.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "egm/design_io.hpp"
+#include "egm/evaluate.hpp"
+
+using namespace egm;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kDesigns = std::string(EGM_SOURCE_DIR) + "/designs/";
+
+// A Case 2 condition of the seed's Ch. 7 (REFERENCE_CASES.md): 0.3 p_ref at
+// 0.78 n_ref, inlet 0.05 p_ref (p_ref 207 bar, n_ref 10000 rpm).
+OperatingCondition case2_op() {
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
+  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
+  op.speed_rad_per_s = 7800 * kPi / 30;
+  return op;
+}
+
+// Cheap: no cavitation, isothermal, rigid, 8 steps per pitch.
+ModelOptions fast() {
+  ModelOptions o;
+  o.film.cavitation = CavitationModel::None;
+  o.thermal = false;
+  o.steps_per_period = 8;
+  return o;
+}
+
+std::string read(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// case2_asymmetric.toml with one textual replacement, in a scratch file.
+std::string variant(const std::string& name, const std::string& from, const std::string& to) {
+  std::string text = read(kDesigns + "case2_asymmetric.toml");
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << "test setup: '" << from << "' not in case2_asymmetric.toml";
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  const fs::path dir = fs::temp_directory_path() / "egm_asymmetric_test";
+  fs::create_directories(dir);
+  const std::string path = (dir / (name + ".toml")).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+int line_of(const std::string& path, const std::string& needle) {
+  std::ifstream in(path);
+  std::string l;
+  for (int n = 1; std::getline(in, l); ++n)
+    if (l.find(needle) != std::string::npos) return n;
+  return -1;
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    load_design(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+double mean_hb(const Result& r) {
+  double s = 0;
+  for (const StepRecord& x : r.last_period) s += x.hb_m;
+  return s / static_cast<double>(r.last_period.size());
+}
+}  // namespace
+
+TEST(AsymmetricDesign, ReadsBalance) {
+  EXPECT_TRUE(load_design(kDesigns + "case2_asymmetric.toml").asymmetric());
+  EXPECT_FALSE(load_design(kDesigns + "case2.toml").asymmetric());  // default symmetric
+  EXPECT_FALSE(load_design(kDesigns + "case1b.toml").asymmetric());
+}
+
+TEST(AsymmetricDesign, BadInputNamesFileLineKey) {
+  {
+    const auto p = variant("bad_choice", "balance = \"asymmetric\"       #", "balance = \"lopsided\" #");
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find(p + ":" + std::to_string(line_of(p, "balance = \"lopsided\"")) + ": machine.balance"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find("asymmetric"), std::string::npos) << e;  // says what is expected
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line";
+  }
+  {
+    const auto p = variant("bad_type", "balance = \"asymmetric\"       #", "balance = 1 #");
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find(p + ":" + std::to_string(line_of(p, "balance = 1")) + ": machine.balance"), std::string::npos) << e;
+  }
+  {
+    const auto p = variant("bad_interfaces", "interfaces = 2 ", "interfaces = 1 ");
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find(p + ":" + std::to_string(line_of(p, "interfaces = 1")) + ": machine.interfaces"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find("expected interfaces = 2"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line";
+  }
+}
+
+// (1) At the converged periodic state every step of the last period is in
+// equilibrium: the block's three equations and the gears' axial one, and the
+// gears' balance holds in the recorded forces: gap A's film + contact force
+// on the gears equals gap B's.
+TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
+  // the design as it is, with the floating block's casing friction
+  const Design d = load_design(kDesigns + "case2_asymmetric.toml");
+  ASSERT_TRUE(d.bushing.friction.has_value());
+  ModelOptions o = fast();
+  o.verify_step_equilibrium = true;  // residuals at each step's final state
+  const Result r = evaluate(d, case2_op(), o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  ASSERT_EQ(r.last_period.size(), static_cast<std::size_t>(o.steps_per_period));
+  ASSERT_TRUE(r.metrics.asymmetric);
+  double worst_block = 0, worst_gear = 0;
+  for (const StepRecord& s : r.last_period) {
+    worst_block = std::max(worst_block, s.block_residual);
+    worst_gear = std::max(worst_gear, s.gear_residual);
+    // the block's three and the gears' equilibrium at the step's final
+    // state: within the step tolerance
+    EXPECT_GE(s.block_residual, 0);
+    EXPECT_LE(s.block_residual, o.step_tolerance);
+    EXPECT_LE(s.gear_residual, o.step_tolerance);
+    EXPECT_EQ(s.verified_residual, std::max(s.block_residual, s.gear_residual));
+    const double fa = s.film_force_n + s.contact_force_n, fb = s.film_force_b_n + s.contact_force_b_n;
+    EXPECT_NEAR(fa / fb, 1.0, 1e-2);
+    EXPECT_GT(s.hb_m, 0);
+    EXPECT_GT(s.h_min_b_m, 0);
+    // gap B is uniform (nominal gears: no shaping): h_B everywhere, h_B the
+    // step's final state, h_min/max at its last evaluation (they differ by
+    // the last accepted correction, < 1e-3 of the gap)
+    EXPECT_EQ(s.h_min_b_m, s.h_max_b_m);
+    EXPECT_NEAR(s.h_min_b_m, s.hb_m, 1e-3 * s.hb_m);
+  }
+  std::printf("last period: largest block residual %.2e, gears' %.2e (step tolerance %.0e)\n", worst_block, worst_gear,
+              o.step_tolerance);
+  // periodic in all four states
+  const StepRecord& first = r.last_period.front();
+  const StepRecord& last = r.last_period.back();
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(first.h_m[k], last.h_m[k], 0.01 * r.metrics.h_avg_m);
+  EXPECT_NEAR(first.hb_m, last.hb_m, 0.01 * r.metrics.gap_b.h_avg_m);
+  EXPECT_EQ(r.snapshot_state.hb_m, last.hb_m);
+  // the machine is gap A + gap B, not twice one interface
+  const Metrics& m = r.metrics;
+  EXPECT_NEAR(m.machine_total_power_w, m.gap_a.total_power_w + m.gap_b.total_power_w, 1e-9);
+  EXPECT_NEAR(m.gap_b.total_power_w, m.gap_b.shear_power_w + m.gap_b.leakage_power_w, 1e-9);
+  EXPECT_NEAR(m.machine_drain_leakage_m3_per_s, m.gap_a.drain_leakage_m3_per_s + m.gap_b.drain_leakage_m3_per_s, 1e-15);
+  EXPECT_EQ(m.gap_a.total_power_w, m.total_power_w);
+  EXPECT_GT(m.gap_b.drain_leakage_m3_per_s, 0);
+  EXPECT_GT(m.gap_b.shear_power_w, 0);
+  EXPECT_NEAR(m.gap_a.film_force_n + m.gap_a.contact_force_n, m.gap_b.film_force_n + m.gap_b.contact_force_n,
+              1e-2 * m.gap_b.film_force_n);
+}
+
+// (2) The solid side responds to the balance: a uniform gap B carries, apart
+// from squeeze, only the pressure its boundaries impose (no wedge) until the
+// asperities touch, so the gears settle where gap B's contact takes up the
+// difference between gap A's load and that hydrostatic force. A larger HP
+// balance area presses the block, and through gap A the gears, harder towards
+// the solid bearing: gap B closes and carries the larger load (both states
+// periodic; without casing friction, which would take up part of the added
+// force).
+TEST(Asymmetric, LargerBalanceAreaClosesTheSolidSideGap) {
+  Design d = load_design(kDesigns + "case2_asymmetric.toml");
+  d.bushing.friction.reset();
+  const ModelOptions o = fast();
+  const Result r0 = evaluate(d, case2_op(), o);
+  d.bushing.balance.hp_area_m2 *= 1.05;
+  const Result r1 = evaluate(d, case2_op(), o);
+  ASSERT_EQ(r0.status, EvalStatus::Converged) << r0.message;
+  ASSERT_EQ(r1.status, EvalStatus::Converged) << r1.message;
+  std::printf("h_B %.4f -> %.4f um, gap B contact %.1f -> %.1f N, film %.1f -> %.1f N\n", mean_hb(r0) * 1e6,
+              mean_hb(r1) * 1e6, r0.metrics.gap_b.contact_force_n, r1.metrics.gap_b.contact_force_n,
+              r0.metrics.gap_b.film_force_n, r1.metrics.gap_b.film_force_n);
+  EXPECT_GT(r1.metrics.gap_b.contact_force_n, r0.metrics.gap_b.contact_force_n);
+  // closed form: without friction the block's axial balance gives F_A =
+  // balance - face loads (unchanged), the gears' F_B = F_A, so gap B's load
+  // grows by exactly the added balance force 0.05 A_HP (p_out - p_case)
+  const double dbal = 0.05 / 1.05 * d.bushing.balance.hp_area_m2 * (case2_op().outlet_pressure_pa - kAtmosphere_Pa);
+  const double dfb = (r1.metrics.gap_b.film_force_n + r1.metrics.gap_b.contact_force_n) -
+                     (r0.metrics.gap_b.film_force_n + r0.metrics.gap_b.contact_force_n);
+  EXPECT_NEAR(dfb / dbal, 1.0, 0.02) << dfb << " N against " << dbal << " N";
+  EXPECT_LT(mean_hb(r1), mean_hb(r0));
+  EXPECT_GT(r1.metrics.gap_b.film_force_n + r1.metrics.gap_b.contact_force_n,
+            r0.metrics.gap_b.film_force_n + r0.metrics.gap_b.contact_force_n);
+}
+
+// (4) Symmetric designs take the symmetric path: no gap B anywhere.
+TEST(Asymmetric, SymmetricDesignHasNoGapB) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 100e5;
+  op.speed_rad_per_s = 1000 * kPi / 30;
+  ModelOptions o = fast();
+  o.max_periods = 2;
+  const Result r = evaluate(d, op, o);
+  ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
+  EXPECT_FALSE(r.metrics.asymmetric);
+  EXPECT_EQ(r.metrics.gap_b.total_power_w, 0);
+  EXPECT_NEAR(r.metrics.machine_total_power_w, 2 * r.metrics.total_power_w, 1e-9);
+  for (const StepRecord& s : r.history) EXPECT_EQ(s.hb_m, 0);
+}
