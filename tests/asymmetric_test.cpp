@@ -4,6 +4,8 @@
 // between the two; designs/case2_asymmetric.toml.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +20,13 @@ namespace fs = std::filesystem;
 
 namespace {
 const std::string kDesigns = std::string(EGM_SOURCE_DIR) + "/designs/";
+
+// designs/case2_asymmetric.toml with one textual replacement, in a scratch file.
+std::string variant(const std::string& name, const std::string& from, const std::string& to) {
+  return egm_test::design_variant("case2_asymmetric", "egm_asymmetric_test", name, from, to);
+}
+using egm_test::line_of;
+std::string error_of(const std::string& path) { return egm_test::design_error(path); }
 
 // A Case 2 condition of the seed's Ch. 7 (REFERENCE_CASES.md): 0.3 p_ref at
 // 0.78 n_ref, inlet 0.05 p_ref (p_ref 207 bar, n_ref 10000 rpm).
@@ -38,42 +47,9 @@ ModelOptions fast() {
   return o;
 }
 
-std::string read(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-// case2_asymmetric.toml with one textual replacement, in a scratch file.
-std::string variant(const std::string& name, const std::string& from, const std::string& to) {
-  std::string text = read(kDesigns + "case2_asymmetric.toml");
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << "test setup: '" << from << "' not in case2_asymmetric.toml";
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  const fs::path dir = fs::temp_directory_path() / "egm_asymmetric_test";
-  fs::create_directories(dir);
-  const std::string path = (dir / (name + ".toml")).string();
-  std::ofstream(path) << text;
-  return path;
-}
 
-int line_of(const std::string& path, const std::string& needle) {
-  std::ifstream in(path);
-  std::string l;
-  for (int n = 1; std::getline(in, l); ++n)
-    if (l.find(needle) != std::string::npos) return n;
-  return -1;
-}
 
-std::string error_of(const std::string& path) {
-  try {
-    load_design(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 double mean_hb(const Result& r) {
   double s = 0;

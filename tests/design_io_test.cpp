@@ -3,6 +3,8 @@
 // and the command line exits with code 2 without running anything.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,43 +22,16 @@ namespace {
 
 const std::string kDesigns = std::string(EGM_SOURCE_DIR) + "/designs/";
 
-std::string read(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Writes the case1b design with one textual replacement; returns its path.
+// designs/case1b.toml with one textual replacement, in a scratch file.
 std::string variant(const std::string& name, const std::string& from, const std::string& to) {
-  std::string text = read(kDesigns + "case1b.toml");
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << "test setup: '" << from << "' not in case1b.toml";
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  const fs::path dir = fs::temp_directory_path() / "egm_design_io_test";
-  fs::create_directories(dir);
-  const std::string path = (dir / (name + ".toml")).string();
-  std::ofstream(path) << text;
-  return path;
+  return egm_test::design_variant("case1b", "egm_design_io_test", name, from, to);
 }
+using egm_test::line_of;
+std::string error_of(const std::string& path) { return egm_test::design_error(path); }
 
-// Line number of the first line containing `needle` in the file (1-based).
-int line_of(const std::string& path, const std::string& needle) {
-  std::ifstream in(path);
-  std::string l;
-  for (int n = 1; std::getline(in, l); ++n)
-    if (l.find(needle) != std::string::npos) return n;
-  return -1;
-}
 
-std::string error_of(const std::string& path) {
-  try {
-    egm::load_design(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+
+
 
 }  // namespace
 
@@ -184,7 +159,7 @@ TEST(DesignIo, CommandLineExitsTwoAndRunsNothing) {
   ASSERT_TRUE(WIFEXITED(rc));
   EXPECT_EQ(WEXITSTATUS(rc), 2);
   EXPECT_FALSE(fs::exists(out)) << "nothing may run on bad input";
-  const std::string msg = read(err.string());
+  const std::string msg = egm_test::read_text(err.string());
   EXPECT_NE(msg.find("gears.module_mm"), std::string::npos) << msg;
   EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
   // And a bad --op key also exits 2.
@@ -193,7 +168,7 @@ TEST(DesignIo, CommandLineExitsTwoAndRunsNothing) {
                            out.string() + " 2> " + err.string() + " > /dev/null";
   const int rc2 = std::system(cmd2.c_str());
   EXPECT_EQ(WEXITSTATUS(rc2), 2);
-  EXPECT_NE(read(err.string()).find("unknown key 'sped_rpm'"), std::string::npos);
+  EXPECT_NE(egm_test::read_text(err.string()).find("unknown key 'sped_rpm'"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -3,6 +3,8 @@
 // the march (egm/evaluate.hpp).
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -21,6 +23,13 @@ namespace {
 
 const std::string kDesigns = std::string(EGM_SOURCE_DIR) + "/designs/";
 
+// designs/case2.toml with one textual replacement, in a scratch file.
+std::string variant(const std::string& name, const std::string& from, const std::string& to) {
+  return egm_test::design_variant("case2", "egm_friction_test", name, from, to);
+}
+using egm_test::line_of;
+std::string error_of(const std::string& path) { return egm_test::design_error(path); }
+
 StribeckFriction law(double fc, double vbrk, double f) {
   StribeckFriction s;
   s.coulomb_force_n = fc;
@@ -29,42 +38,9 @@ StribeckFriction law(double fc, double vbrk, double f) {
   return s;
 }
 
-std::string read(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-// case2.toml with one textual replacement, written to a scratch file.
-std::string variant(const std::string& name, const std::string& from, const std::string& to) {
-  std::string text = read(kDesigns + "case2.toml");
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << "test setup: '" << from << "' not in case2.toml";
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  const fs::path dir = fs::temp_directory_path() / "egm_friction_test";
-  fs::create_directories(dir);
-  const std::string path = (dir / (name + ".toml")).string();
-  std::ofstream(path) << text;
-  return path;
-}
 
-int line_of(const std::string& path, const std::string& needle) {
-  std::ifstream in(path);
-  std::string l;
-  for (int n = 1; std::getline(in, l); ++n)
-    if (l.find(needle) != std::string::npos) return n;
-  return -1;
-}
 
-std::string error_of(const std::string& path) {
-  try {
-    load_design(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 OperatingCondition op_at(double p_bar, double rpm) {
   OperatingCondition op;

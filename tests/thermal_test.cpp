@@ -199,15 +199,31 @@ TEST(ThermalFixedGap, EnergyBalanceOfTheGap) {
 // between periods, the period's energy balance closes (the issue asks 1 %;
 // each step's balance is exact, the period sums carry the squeeze term), and
 // the heat generated is the mechanical power the gap absorbs.
-TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
-  const Design d = load_design(kDesigns + "case1b.toml");
+// Case 1B at 100 bar, 1000 rpm, no cavitation model (for speed), default
+// (thermal) model options; its thermal evaluation is shared by the tests below.
+namespace {
+OperatingCondition case1b_op() {
   OperatingCondition op;
   op.outlet_pressure_pa = kAtmosphere_Pa + 100e5;
   op.speed_rad_per_s = 1000 * kPi / 30;
+  return op;
+}
+ModelOptions case1b_options() {
   ModelOptions o;
   o.film.cavitation = CavitationModel::None;
+  return o;
+}
+const Result& case1b_thermal() {
+  static const Result r = evaluate(load_design(kDesigns + "case1b.toml"), case1b_op(), case1b_options());
+  return r;
+}
+}  // namespace
+
+TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
+  const OperatingCondition op = case1b_op();
+  const ModelOptions o = case1b_options();
   ASSERT_TRUE(o.thermal);  // on by default
-  const Result r = evaluate(d, op, o);
+  const Result& r = case1b_thermal();
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   const Metrics& m = r.metrics;
   EXPECT_LE(m.temperature_change_k, o.thermal_tolerance_k);
@@ -233,12 +249,9 @@ TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
 // and the same evaluation without it, which it must change.
 TEST(ThermalEvaluate, ThermalDeformationOfBushingAndGears) {
   const Design d = load_design(kDesigns + "case1b.toml");
-  OperatingCondition op;
-  op.outlet_pressure_pa = kAtmosphere_Pa + 100e5;
-  op.speed_rad_per_s = 1000 * kPi / 30;
-  ModelOptions o;
-  o.film.cavitation = CavitationModel::None;
-  const Result rigid = evaluate(d, op, o);
+  const OperatingCondition op = case1b_op();
+  ModelOptions o = case1b_options();
+  const Result& rigid = case1b_thermal();
   ASSERT_EQ(rigid.status, EvalStatus::Converged) << rigid.message;
   StructureOptions so;
   so.element_size_m = 1.5e-3;

@@ -25,6 +25,21 @@ int cell_at(const GapGrid& gg, Vec2 q) {
   const int i = std::clamp(static_cast<int>(it - G.xi_faces.begin()) - 1, 0, G.n_xi() - 1);
   return G.index(i, j);
 }
+// A gear grid's film cells' displacement from panel displacements: the
+// bushing's at the cell's bushing-frame centre plus the gear's at its
+// gear-frame centre (0 off the film).
+void cell_displacement(const GapGrid& gg, const PanelGrid& F, const Eigen::VectorXd& ub, const PanelGrid& Gp,
+                       const Eigen::VectorXd& ug, std::vector<double>& u) {
+  const StructuredGrid& G = gg.grid;
+  u.assign(G.cells(), 0.0);
+  for (int j = 0; j < G.n_eta; ++j)
+    for (int i = 0; i < G.n_xi(); ++i) {
+      const int c = G.index(i, j);
+      if (gg.cell_patch[c] != GapGrid::kFilm) continue;
+      const double r = G.xi_c(i), t = G.eta_c(j);
+      u[c] = F.interpolate(ub, gg.centre_bushing_m[c]) + Gp.interpolate(ug, {r * std::cos(t), r * std::sin(t)});
+    }
+}
 }  // namespace
 
 DeformationModel::DeformationModel(const Design& d, const StructureOptions& o)
@@ -113,15 +128,7 @@ void DeformationModel::displacement(const Design& d, const GearPair& pair, const
       pg[k] = sum / (kSub * kSub);
     }
     const Eigen::VectorXd ug = gear_.K_face * pg;
-    const StructuredGrid& G = gg.grid;
-    u[g].assign(G.cells(), 0.0);
-    for (int j = 0; j < G.n_eta; ++j)
-      for (int i = 0; i < G.n_xi(); ++i) {
-        const int c = G.index(i, j);
-        if (gg.cell_patch[c] != GapGrid::kFilm) continue;
-        const double r = G.xi_c(i), t = G.eta_c(j);
-        u[g][c] = F.interpolate(ub, gg.centre_bushing_m[c]) + Gp.interpolate(ug, {r * std::cos(t), r * std::sin(t)});
-      }
+    cell_displacement(gg, F, ub, Gp, ug, u[g]);
   }
 }
 
@@ -135,15 +142,7 @@ void DeformationModel::thermal_displacement(const std::array<const GapGrid*, 2>&
   for (int g = 0; g < 2; ++g) {
     const GapGrid& gg = *grids[g];
     const Eigen::VectorXd ug = gear_.K_thermal * dT_gear[g];
-    const StructuredGrid& G = gg.grid;
-    u[g].assign(G.cells(), 0.0);
-    for (int j = 0; j < G.n_eta; ++j)
-      for (int i = 0; i < G.n_xi(); ++i) {
-        const int c = G.index(i, j);
-        if (gg.cell_patch[c] != GapGrid::kFilm) continue;
-        const double r = G.xi_c(i), t = G.eta_c(j);
-        u[g][c] = F.interpolate(ub, gg.centre_bushing_m[c]) + Gp.interpolate(ug, {r * std::cos(t), r * std::sin(t)});
-      }
+    cell_displacement(gg, F, ub, Gp, ug, u[g]);
   }
 }
 

@@ -703,7 +703,7 @@ class Marcher {
     m->thermal_deformation_change_m = change;
     return change;
   }
-  const std::vector<double>& thermal_deformation_at(int step, int g) const { return uT_[step][g]; }
+  const std::vector<std::array<std::vector<double>, 2>>& thermal_deformation_field() const { return uT_; }
   // Step `to`'s temperature from step `from`'s, turned with the gear: a
   // bushing-fixed field seen from the gear frame moves against the rotation
   // by the cells the gear turns between the two steps.
@@ -1050,17 +1050,21 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         rec.h_avg_m = E.h_avg;
         rec.gni = (E.h_max - E.h_min) / (2 * E.h_avg);
         rec.contact_area_fraction = E.contact_area;
-        // gap metrics of this step
-        FixedGapResult fr;
-        fr.interfaces = d.interfaces;
-        for (int g = 0; g < 2; ++g) {
-          GearGapResult& G = fr.gears[g];
-          G.gap = M.step_geometry(s).gg[g];
-          G.problem = E.problem[g];
-          G.film = E.film[g];
-          summarize_gear_gap(M.pair(), op, o.film, G);
-        }
-        combine_gears(fr);
+        // gap metrics of this step (gap A; gap B alike for an asymmetric machine)
+        auto summarize = [&](const std::array<FilmProblem, 2>& problems, const std::array<FilmSolution, 2>& films) {
+          FixedGapResult f;
+          f.interfaces = d.interfaces;
+          for (int g = 0; g < 2; ++g) {
+            GearGapResult& G = f.gears[g];
+            G.gap = M.step_geometry(s).gg[g];
+            G.problem = problems[g];
+            G.film = films[g];
+            summarize_gear_gap(M.pair(), op, o.film, G);
+          }
+          combine_gears(f);
+          return f;
+        };
+        FixedGapResult fr = summarize(E.problem, E.film);
         rec.drain_leakage_m3_per_s = fr.drain_leakage_m3_per_s;
         rec.leakage_power_w = fr.leakage_power_w;
         rec.shear_power_w = fr.shear_power_w + E.contact_friction_power;
@@ -1080,16 +1084,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           rec.h_max_b_m = E.h_max_b;
           rec.h_avg_b_m = E.h_avg_b;
           rec.contact_area_fraction_b = E.contact_area_b;
-          FixedGapResult fb;
-          fb.interfaces = d.interfaces;
-          for (int g = 0; g < 2; ++g) {
-            GearGapResult& G = fb.gears[g];
-            G.gap = M.step_geometry(s).gg[g];
-            G.problem = E.problem_b[g];
-            G.film = E.film_b[g];
-            summarize_gear_gap(M.pair(), op, o.film, G);
-          }
-          combine_gears(fb);
+          const FixedGapResult fb = summarize(E.problem_b, E.film_b);
           rec.drain_leakage_b_m3_per_s = fb.drain_leakage_m3_per_s;
           rec.leakage_power_b_w = fb.leakage_power_w;
           rec.shear_power_b_w = fb.shear_power_w + E.contact_friction_power_b;
@@ -1337,37 +1332,30 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     if (m.heat_generated_w > 0)
       m.heat_balance_error = std::abs(m.heat_generated_w - m.heat_convected_w - m.heat_to_solids_w) / m.heat_generated_w;
     res.thermal_time_in_seconds = M.thermal_time();
-    if (o.deformation && o.elastic) {
-      m.elastic_deformation_min_m = std::numeric_limits<double>::infinity();
-      m.elastic_deformation_max_m = -m.elastic_deformation_min_m;
+    // Range over the film cells of the period of a per-step field (elastic or
+    // thermal deformation); 0, 0 if it has none.
+    auto film_range = [&](const std::vector<std::array<std::vector<double>, 2>>& field, double* lo, double* hi) {
+      *lo = std::numeric_limits<double>::infinity();
+      *hi = -*lo;
       for (int s = 0; s < nsteps; ++s)
         for (int g = 0; g < 2; ++g) {
-          const std::vector<double>& u = M.deformation()[s][g];
+          const std::vector<double>& u = field[s][g];
           const std::vector<int>& patch = M.step_geometry(s).gg[g]->cell_patch;
           for (std::size_t c = 0; c < u.size() && c < patch.size(); ++c)
             if (patch[c] == kFilmCell) {
-              m.elastic_deformation_min_m = std::min(m.elastic_deformation_min_m, u[c]);
-              m.elastic_deformation_max_m = std::max(m.elastic_deformation_max_m, u[c]);
+              *lo = std::min(*lo, u[c]);
+              *hi = std::max(*hi, u[c]);
             }
         }
-      if (!std::isfinite(m.elastic_deformation_min_m)) m.elastic_deformation_min_m = m.elastic_deformation_max_m = 0;
-      for (int g = 0; g < 2; ++g) res.snapshot_elastic_deformation_m[g] = M.deformation()[nsteps - 1][g];
+      if (!std::isfinite(*lo)) *lo = *hi = 0;
+    };
+    if (o.deformation && o.elastic) {
+      film_range(M.deformation(), &m.elastic_deformation_min_m, &m.elastic_deformation_max_m);
+      res.snapshot_elastic_deformation_m = M.deformation()[nsteps - 1];
     }
     if (M.thermal_deformation()) {
-      m.thermal_deformation_min_m = std::numeric_limits<double>::infinity();
-      m.thermal_deformation_max_m = -m.thermal_deformation_min_m;
-      for (int s = 0; s < nsteps; ++s)
-        for (int g = 0; g < 2; ++g) {
-          const std::vector<double>& u = M.thermal_deformation_at(s, g);
-          const std::vector<int>& patch = M.step_geometry(s).gg[g]->cell_patch;
-          for (std::size_t c = 0; c < u.size(); ++c)
-            if (patch[c] == kFilmCell) {
-              m.thermal_deformation_min_m = std::min(m.thermal_deformation_min_m, u[c]);
-              m.thermal_deformation_max_m = std::max(m.thermal_deformation_max_m, u[c]);
-            }
-        }
-      if (!std::isfinite(m.thermal_deformation_min_m)) m.thermal_deformation_min_m = m.thermal_deformation_max_m = 0;
-      for (int g = 0; g < 2; ++g) res.snapshot_thermal_deformation_m[g] = M.thermal_deformation_at(nsteps - 1, g);
+      film_range(M.thermal_deformation_field(), &m.thermal_deformation_min_m, &m.thermal_deformation_max_m);
+      res.snapshot_thermal_deformation_m = M.thermal_deformation_field()[nsteps - 1];
     }
     m.total_power_w = m.shear_power_w + m.leakage_power_w;
     m.machine_total_power_w = m.total_power_w * d.interfaces;
