@@ -25,6 +25,7 @@ bool ModelOptions::IsValid(std::string* e) const {
   if (max_periods < 1) return bad("max_periods must be >= 1");
   if (!(periodic_tolerance > 0)) return bad("periodic_tolerance must be > 0");
   if (max_step_iterations < 1) return bad("max_step_iterations must be >= 1");
+  if (max_ehd_iterations < 0) return bad("max_ehd_iterations must be >= 0");
   if (!(step_tolerance > 0)) return bad("step_tolerance must be > 0");
   if (!(initial_gap_m > 0)) return bad("initial_gap_m must be > 0");
   // (h0, h1, h2 are the plane's heights at T0, T1, T2, which may lie off the
@@ -65,6 +66,10 @@ using Clock = std::chrono::steady_clock;
 // Relative size (of the smallest gap) below which a Newton correction of an
 // implicit step is accepted without re-evaluating the film.
 constexpr double kAcceptCorrection = 1e-3;
+// differences kept by the Anderson acceleration of the EHD update (Marcher::eval)
+constexpr int kEhdAndersonDepth = 5;
+// half-way retreats of the EHD update after a failed evaluation, per implicit step
+constexpr int kEhdRetreats = 4;
 // Gaps beyond this are not a lateral lubricating film any more: lift-off.
 constexpr double kLiftOffGap_m = 100e-6;
 
@@ -189,6 +194,7 @@ struct StepEval {
   std::array<std::vector<double>, 2> contact_p;
   double h_min = 0, h_max = 0, h_avg = 0;
   double deformation_change = 0;  // max |u_new - u| of the EHD update (m)
+  std::array<std::vector<double>, 2> u_new;  // the deformation of this evaluation's pressures (EHD)
   // gap B (N = 4 only): the solid bearing's films of both gears
   double film_force_b = 0, contact_force_b = 0, contact_area_b = 0, contact_friction_power_b = 0;
   std::array<FilmProblem, 2> problem_b;
@@ -235,6 +241,8 @@ class Marcher {
     for (int k = 0; k < N; ++k) scale_[k] = std::max(scale_[k], 1.0);
     steps_.resize(o.steps_per_period);
     u_.resize(o.steps_per_period);
+    ehd_history_.resize(o.steps_per_period);
+    u_good_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
     theta_b_.resize(o.steps_per_period);
     T_.resize(o.steps_per_period);
@@ -284,7 +292,12 @@ class Marcher {
   }
 
   // Film, contact and equilibrium residual at state h with rates r, at `step`.
-  StepEval<N> eval(int step, const Vec& h, const Vec& r, const std::array<std::vector<double>, 2>* theta_guess) {
+  // With `relax_deformation` (the settling) the step's deformation moves by
+  // ehd_relaxation towards the one of the new pressures; without (the
+  // implicit step, which accelerates it itself) it is left as it is. Either
+  // way E.deformation_change is the max |u_new - u| and E.u_new u_new.
+  StepEval<N> eval(int step, const Vec& h, const Vec& r, const std::array<std::vector<double>, 2>* theta_guess,
+                   bool relax_deformation = true) {
     const StepGeometry& sg = geometry(step);
     StepEval<N> E;
     E.h_min = std::numeric_limits<double>::infinity();
@@ -374,9 +387,10 @@ class Marcher {
         for (std::size_t c = 0; c < un[g].size(); ++c) {
           const double du = un[g][c] - u_[step][g][c];
           E.deformation_change = std::max(E.deformation_change, std::abs(du));
-          u_[step][g][c] += o_.ehd_relaxation * du;
+          if (relax_deformation) u_[step][g][c] += o_.ehd_relaxation * du;
         }
       }
+      E.u_new = std::move(un);
     }
     E.film_force = film[0];
     E.contact_force = contact[0];
@@ -440,6 +454,62 @@ class Marcher {
     }
     E.ok = true;
     return E;
+  }
+
+  // The EHD update of an implicit step: u of `step` from u_new (the
+  // deformation of the pressures evaluated at u) by Anderson acceleration of
+  // the fixed point u <- D(p(u)) (Walker & Ni 2011; the IQN-ILS of
+  // partitioned fluid-structure coupling): from the last m iterates x_i and
+  // residuals f_i = D(p(x_i)) - x_i, the new iterate is
+  // x + b f - (dX + b dF) gamma, gamma the least-squares solution of
+  // dF gamma ~ f (b = ehd_relaxation: the plain relaxed update while there is
+  // no history). The map must be a function of u alone: the implicit step
+  // brings h to its equilibrium at the current u before each update (a
+  // secant through iterates at different h blames u for what h did).
+  // The relaxed fixed point alone converged at 0.82 per iteration on Case 1B
+  // at 160 bar (a bending mode of gain ~+0.7) and stalled at 2-40 nm where a
+  // thin corner's stiff local mode wants a small factor: one factor cannot
+  // serve both, the multi-secant update can.
+  void accelerate_deformation(int step, const std::array<std::vector<double>, 2>& un) {
+    u_good_[step] = u_[step];  // the last deformation whose evaluation succeeded
+    std::vector<double> x, res_u;
+    for (int g = 0; g < 2; ++g) {
+      if (u_[step][g].size() != un[g].size()) u_[step][g].assign(un[g].size(), 0.0);
+      x.insert(x.end(), u_[step][g].begin(), u_[step][g].end());
+      for (std::size_t c = 0; c < un[g].size(); ++c) res_u.push_back(un[g][c] - u_[step][g][c]);
+    }
+    EhdHistory& H = ehd_history_[step];
+    if (!H.x.empty() && H.x.back().size() != x.size()) H = EhdHistory{};
+    const double b = o_.ehd_relaxation;
+    Eigen::Map<const Eigen::VectorXd> xv(x.data(), static_cast<Eigen::Index>(x.size()));
+    Eigen::Map<const Eigen::VectorXd> fv(res_u.data(), static_cast<Eigen::Index>(res_u.size()));
+    Eigen::VectorXd next = xv + b * fv;
+    const int m = static_cast<int>(H.x.size());
+    if (m > 0) {
+      Eigen::MatrixXd dX(xv.size(), m), dF(xv.size(), m);
+      for (int i = 0; i < m; ++i) {  // differences of consecutive iterates, the current one last
+        const std::vector<double>& x1 = i + 1 < m ? H.x[static_cast<std::size_t>(i + 1)] : x;
+        const std::vector<double>& f1 = i + 1 < m ? H.f[static_cast<std::size_t>(i + 1)] : res_u;
+        const std::vector<double>& x0 = H.x[static_cast<std::size_t>(i)];
+        const std::vector<double>& f0 = H.f[static_cast<std::size_t>(i)];
+        for (Eigen::Index k = 0; k < xv.size(); ++k) {
+          const auto q = static_cast<std::size_t>(k);
+          dX(k, i) = x1[q] - x0[q];
+          dF(k, i) = f1[q] - f0[q];
+        }
+      }
+      const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(dF);
+      if (qr.rank() == m) next -= (dX + b * dF) * qr.solve(fv);
+    }
+    H.x.push_back(std::move(x));
+    H.f.push_back(std::move(res_u));
+    if (static_cast<int>(H.x.size()) > kEhdAndersonDepth) {
+      H.x.erase(H.x.begin());
+      H.f.erase(H.f.begin());
+    }
+    Eigen::Index k = 0;
+    for (int g = 0; g < 2; ++g)
+      for (double& v : u_[step][g]) v = next[k++];
   }
 
   // Gap B of an asymmetric machine at `step`: the solid bearing's films of
@@ -537,12 +607,32 @@ class Marcher {
   // h on entry: the predictor; on return: the state at the end of the step.
   bool implicit_step(int step, double dt, const Vec& h_prev, Vec& h, StepEval<N>& E, int* iters, std::string* msg,
                      const std::array<std::vector<double>, 2>* theta_guess) {
-    for (int it = 0; it < o_.max_step_iterations; ++it) {
+    // Newton on h at the current deformation u; once h is in equilibrium
+    // there, u moves (accelerate_deformation) and Newton resumes. Done when
+    // both the balance and u hold.
+    reset_ehd_relaxation(step);
+    const bool ehd = o_.deformation && o_.elastic;
+    int newton = 0, updates = 0, retreats = 0;
+    for (int it = 0;; ++it) {
       const Vec r = (h - h_prev) / dt;
-      E = eval(step, h, r, theta_guess);
+      E = eval(step, h, r, theta_guess, false);
       *iters = it + 1;
-      if (!E.ok) { *msg = E.message; return false; }
-      if (norm(E.residual) <= o_.step_tolerance && E.deformation_change <= o_.ehd_tolerance_m) return true;
+      if (!E.ok) {
+        if (updates > 0 && retreats < kEhdRetreats && retreat_deformation(step)) { ++retreats; newton = 0; continue; }
+        *msg = E.message;
+        return false;
+      }
+      const bool balanced = norm(E.residual) <= o_.step_tolerance;
+      const bool settled = !ehd || E.deformation_change <= o_.ehd_tolerance_m;
+      if (balanced && settled) return true;
+      if (balanced || newton >= o_.max_step_iterations) {
+        if (!balanced || updates >= o_.max_ehd_iterations) break;
+        accelerate_deformation(step, E.u_new);
+        ++updates;
+        newton = 0;
+        continue;
+      }
+      ++newton;
       // J = dR/dh + (1/dt) dR/dr
       const Mat J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
       Vec dh = J.fullPivLu().solve(-E.residual);
@@ -555,13 +645,21 @@ class Marcher {
       h += dh;
       // A correction this small is accepted without a new evaluation (the
       // linearised step is then exact to far below the step tolerance).
-      if (dh.template lpNorm<Eigen::Infinity>() < kAcceptCorrection * std::max(hmin, sigma_) &&
-          E.deformation_change <= o_.ehd_tolerance_m)
-        return true;
+      if (dh.template lpNorm<Eigen::Infinity>() < kAcceptCorrection * std::max(hmin, sigma_)) {
+        if (settled) return true;
+        if (updates >= o_.max_ehd_iterations) break;
+        accelerate_deformation(step, E.u_new);
+        ++updates;
+        newton = 0;
+      }
     }
-    char b[200];
-    std::snprintf(b, sizeof b, "step at %.2f deg did not reach equilibrium in %d iterations (residual %.2e)",
-                  geometry(step).phi * 180 / kPi, o_.max_step_iterations, norm(E.residual));
+    char b[240];
+    if (ehd && updates >= o_.max_ehd_iterations)
+      std::snprintf(b, sizeof b, "step at %.2f deg: the deformation did not settle in %d EHD updates (change %.2e m, "
+                    "tolerance %.1e m)", geometry(step).phi * 180 / kPi, updates, E.deformation_change, o_.ehd_tolerance_m);
+    else
+      std::snprintf(b, sizeof b, "step at %.2f deg did not reach equilibrium in %d iterations (residual %.2e)",
+                    geometry(step).phi * 180 / kPi, o_.max_step_iterations, norm(E.residual));
     *msg = b;
     return false;
   }
@@ -725,6 +823,55 @@ class Marcher {
     }
   }
 
+  // Step `to`'s elastic deformation from step `from`'s, turned with the gear
+  // like copy_temperature (the bushing's bending, bushing-fixed, dominates
+  // it). A film cell of `to` whose turned source is not a film cell (a groove
+  // or outline edge has moved across it) takes the nearest film cell of its
+  // row in `from`. Does nothing without a deformation at `from`.
+  void copy_deformation(int to, int from) {
+    for (int g = 0; g < 2; ++g) {
+      const GapGrid& gt = *geometry(to).gg[g];
+      const GapGrid& gf = *geometry(from).gg[g];
+      const StructuredGrid& G = gt.grid;
+      const std::vector<double>& src = u_[from][g];
+      if (src.size() != static_cast<std::size_t>(G.cells())) continue;
+      const int cps = G.n_eta / pair_.gear().teeth() / o_.steps_per_period;
+      const int shift = (pair_.angular_velocity(g, 1.0) > 0 ? 1 : -1) * (to - from) * cps;
+      std::vector<double>& dst = u_[to][g];
+      dst.assign(G.cells(), 0.0);
+      for (int j = 0; j < G.n_eta; ++j)
+        for (int i = 0; i < G.n_xi(); ++i) {
+          const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
+          if (gt.cell_patch[G.index(i, jn)] != kFilmCell) continue;
+          int js = j;
+          for (int k = 1; gf.cell_patch[G.index(i, js)] != kFilmCell && k < G.n_eta; ++k) {
+            const int a = ((j + k) % G.n_eta + G.n_eta) % G.n_eta, b = ((j - k) % G.n_eta + G.n_eta) % G.n_eta;
+            js = gf.cell_patch[G.index(i, a)] == kFilmCell ? a : b;
+            if (gf.cell_patch[G.index(i, js)] != kFilmCell) js = j;
+            else break;
+          }
+          dst[G.index(i, jn)] = src[G.index(i, js)];
+        }
+    }
+  }
+  bool has_deformation(int step) const { return !u_[step][0].empty(); }
+  // After an EHD update whose evaluation failed (a film solve that does not
+  // converge where the update closed a corner of the gap): go half way back
+  // to the last deformation that evaluated, and restart the acceleration
+  // from there. False once there is nothing to go back to.
+  bool retreat_deformation(int step) {
+    if (u_good_[step][0].empty()) return false;
+    for (int g = 0; g < 2; ++g)
+      for (std::size_t c = 0; c < u_[step][g].size(); ++c) u_[step][g][c] = 0.5 * (u_[step][g][c] + u_good_[step][g][c]);
+    ehd_history_[step] = EhdHistory{};
+    return true;
+  }
+  // a new iteration (an implicit step, a settling) starts its EHD relaxation afresh
+  void reset_ehd_relaxation(int step) {
+    ehd_history_[step] = EhdHistory{};
+    for (auto& v : u_good_[step]) v.clear();
+  }
+
   const GearPair& pair() const { return pair_; }
   // casing friction at rates r (0 without): at the step's final rates, which a
   // last small Newton correction may have moved from the evaluated ones
@@ -754,6 +901,13 @@ class Marcher {
   double omega_ = 0, period_s_ = 0, dt_ = 0, contact_threshold_ = 0;
   std::vector<StepGeometry> steps_;
   std::vector<std::array<std::vector<double>, 2>> u_;  // EHD deformation per step of the period
+  // Anderson history of the EHD update per step: iterates u and residuals
+  // u_new - u, oldest first (kEhdAndersonDepth differences at most)
+  struct EhdHistory {
+    std::vector<std::vector<double>> x, f;
+  };
+  std::vector<EhdHistory> ehd_history_;
+  std::vector<std::array<std::vector<double>, 2>> u_good_;  // u before the last EHD update, per step
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
   std::vector<std::array<std::vector<double>, 2>> theta_b_;  // the same for gap B (asymmetric)
   std::vector<std::array<std::vector<double>, 2>> T_;  // film temperature per step of the period (thermal)
@@ -920,6 +1074,25 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         std::string msg;
         if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) break;  // the march reports what fails
         M.set_temperature(s, Ts);
+      }
+    }
+    if (o.deformation && o.elastic && stride > 1 && o.quasi_static_start) {
+      // The settling computed the deformation of its steps only. The others
+      // start from the nearest settling step's, turned with the gear: a
+      // bushing bent open by ~10 um lets the rigid plane settle below zero at
+      // a corner, and a step marched from an undeformed face would find its
+      // gap closed there.
+      for (int s = 0; s < nsteps; ++s) {
+        if ((s + 1) % stride == 0 || M.has_deformation(s)) continue;
+        const int above = std::min(nsteps - 1, (s / stride + 1) * stride - 1), below = s - 1;
+        M.copy_deformation(s, below >= 0 && M.has_deformation(below) ? below : above);
+        M.reset_ehd_relaxation(s);
+        for (int it = 0; it < 8; ++it) {  // (h held: the Anderson map is u's alone)
+          const StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr, false);
+          if (!Es.ok && M.retreat_deformation(s)) continue;
+          if (!Es.ok || Es.deformation_change <= o.ehd_tolerance_m) break;
+          M.accelerate_deformation(s, Es.u_new);
+        }
       }
     }
     h_start = h;

@@ -55,6 +55,7 @@ struct ModelOptions {
   bool thermal_deformation = true;
   double ehd_relaxation = 0.6;
   double ehd_tolerance_m = 2e-9;        // a step is converged when u changes less than this
+  int max_ehd_iterations = 20;          // deformation updates of one implicit step (Anderson-accelerated)
   // March steps per period (one tooth pitch, 360/z degrees). Must divide the
   // grid's cells per pitch so that each step turns the gear grid by whole
   // cells (the period-averaged fields are then exact on the grid).
