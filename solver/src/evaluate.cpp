@@ -70,6 +70,8 @@ constexpr double kAcceptCorrection = 1e-3;
 constexpr int kEhdAndersonDepth = 5;
 // half-way retreats of the EHD update after a failed evaluation, per implicit step
 constexpr int kEhdRetreats = 4;
+// halvings of a Newton correction of an implicit step whose evaluation failed
+constexpr int kStepBacktracks = 6;
 // Gaps beyond this are not a lateral lubricating film any more: lift-off.
 constexpr double kLiftOffGap_m = 100e-6;
 
@@ -612,12 +614,22 @@ class Marcher {
     // both the balance and u hold.
     reset_ehd_relaxation(step);
     const bool ehd = o_.deformation && o_.elastic;
-    int newton = 0, updates = 0, retreats = 0;
+    int newton = 0, updates = 0, retreats = 0, backtracks = 0;
+    Vec last_dh = Vec::Zero();  // the last Newton correction (zero after an EHD update)
     for (int it = 0;; ++it) {
       const Vec r = (h - h_prev) / dt;
       E = eval(step, h, r, theta_guess, false);
       *iters = it + 1;
       if (!E.ok) {
+        // A failed evaluation after a correction: the correction went too far
+        // (a film solve that cannot converge where a corner of the gap has
+        // nearly closed, a film pressure beyond 1 GPa): take half of it back.
+        if (last_dh.template lpNorm<Eigen::Infinity>() > 0 && backtracks < kStepBacktracks) {
+          last_dh *= 0.5;
+          h -= last_dh;
+          ++backtracks;
+          continue;
+        }
         if (updates > 0 && retreats < kEhdRetreats && retreat_deformation(step)) { ++retreats; newton = 0; continue; }
         *msg = E.message;
         return false;
@@ -630,6 +642,7 @@ class Marcher {
         accelerate_deformation(step, E.u_new);
         ++updates;
         newton = 0;
+        last_dh.setZero();
         continue;
       }
       ++newton;
@@ -643,6 +656,7 @@ class Marcher {
       else worst = std::max({-dh[0], -dh[1], -dh[2], -dh[3], 0.0});
       if (worst > 0.5 * hmin + 2 * sigma_) dh *= (0.5 * hmin + 2 * sigma_) / worst;
       h += dh;
+      last_dh = dh;
       // A correction this small is accepted without a new evaluation (the
       // linearised step is then exact to far below the step tolerance).
       if (dh.template lpNorm<Eigen::Infinity>() < kAcceptCorrection * std::max(hmin, sigma_)) {
@@ -651,6 +665,7 @@ class Marcher {
         accelerate_deformation(step, E.u_new);
         ++updates;
         newton = 0;
+        last_dh.setZero();
       }
     }
     char b[240];
