@@ -237,6 +237,8 @@ class Marcher {
     u_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
     theta_b_.resize(o.steps_per_period);
+    p_.resize(o.steps_per_period);
+    p_b_.resize(o.steps_per_period);
     T_.resize(o.steps_per_period);
     uT_.resize(o.steps_per_period);
     if (o.deformation && o.thermal && o.thermal_deformation) {
@@ -323,13 +325,19 @@ class Marcher {
       if (o_.thermal && T_[step][g].size() == static_cast<std::size_t>(n)) pr.temperature_k_cell = T_[step][g];
       pr.sigma1_m = d_.gears.roughness_rq_m;
       pr.sigma2_m = d_.bushing.roughness_rq_m;
-      // JFO warm start: this step's own last cavity (same angle) if any, else the caller's guess
-      if (theta_[step][g].size() == static_cast<std::size_t>(n)) pr.initial_theta = theta_[step][g];
-      else if (theta_guess && (*theta_guess)[g].size() == static_cast<std::size_t>(n)) pr.initial_theta = (*theta_guess)[g];
+      // JFO warm start: this step's own last solution (same angle: cavity and
+      // pressure) if any, else the caller's guess (the cavity only)
+      if (theta_[step][g].size() == static_cast<std::size_t>(n)) {
+        pr.initial_theta = theta_[step][g];
+        pr.initial_pressure_pa = p_[step][g];
+      } else if (theta_guess && (*theta_guess)[g].size() == static_cast<std::size_t>(n)) pr.initial_theta = (*theta_guess)[g];
       E.film[g] = solve_film(pr, o_.film, &sg.modes[g], &sg.modes[g]);
       ++film_solves_;
       const FilmSolution& S = E.film[g];
-      if (S.summary.ok() && o_.film.cavitation == CavitationModel::MassConserving) theta_[step][g] = S.theta;
+      if (S.summary.ok() && o_.film.cavitation == CavitationModel::MassConserving) {
+        theta_[step][g] = S.theta;
+        p_[step][g] = S.p_pa;
+      }
       if (!S.summary.ok()) {
         E.message = std::string(g == 0 ? "drive" : "driven") + " gear: " + S.summary.BriefReport();
         return E;
@@ -483,11 +491,17 @@ class Marcher {
       pr.temperature_k = op_.temperature_k;
       pr.sigma1_m = d_.gears.roughness_rq_m;
       pr.sigma2_m = d_.bushing.roughness_rq_m;
-      if (theta_b_[step][g].size() == static_cast<std::size_t>(n)) pr.initial_theta = theta_b_[step][g];
+      if (theta_b_[step][g].size() == static_cast<std::size_t>(n)) {
+        pr.initial_theta = theta_b_[step][g];
+        pr.initial_pressure_pa = p_b_[step][g];
+      }
       E.film_b[g] = solve_film(pr, o_.film, &sg.mode_b[g], &sg.mode_b[g]);
       ++film_solves_;
       const FilmSolution& S = E.film_b[g];
-      if (S.summary.ok() && o_.film.cavitation == CavitationModel::MassConserving) theta_b_[step][g] = S.theta;
+      if (S.summary.ok() && o_.film.cavitation == CavitationModel::MassConserving) {
+        theta_b_[step][g] = S.theta;
+        p_b_[step][g] = S.p_pa;
+      }
       if (!S.summary.ok()) {
         E.message = std::string("gap B (solid bearing), ") + (g == 0 ? "drive" : "driven") + " gear: " + S.summary.BriefReport();
         return false;
@@ -756,6 +770,7 @@ class Marcher {
   std::vector<std::array<std::vector<double>, 2>> u_;  // EHD deformation per step of the period
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
   std::vector<std::array<std::vector<double>, 2>> theta_b_;  // the same for gap B (asymmetric)
+  std::vector<std::array<std::vector<double>, 2>> p_, p_b_;  // and their pressures (every cell), with them
   std::vector<std::array<std::vector<double>, 2>> T_;  // film temperature per step of the period (thermal)
   double thermal_time_ = 0;
   // thermal deformation: per step displacements; the fluxes of the current

@@ -585,7 +585,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (tg < 1 - 1e-12) phi[u] = std::min(phi[u], (std::max(tg, 0.0) - 1) * c_theta);
       else phi[u] = std::max(phi[u], 0.0);
     }
-  double scale = 0;  // mass-flow scale: boundary fluxes of the full-film solution
+  double scale = 0;  // mass-flow scale: boundary fluxes of the start (the full-film solution or the warm start)
   for (std::size_t k = 0; k < D.bnd.size(); ++k) {
     const BoundaryFace& f = D.bnd[k];
     scale += std::abs(f.a * (x[D.unknown[f.P]] - psi_d[k]) + rho[f.P] * f.couette);
@@ -996,7 +996,26 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   auto change_grew = [](double now, double before) { return before > 0 && now > 0.7 * before; };
   bool converged = false;
   const auto ts = Clock::now();
-  for (int it = 0; it < o.max_picard_iterations; ++it) {
+  // JFO warm start from a previous solution's pressure and film fraction:
+  // the Newton iteration starts there, without the full-film solve.
+  const bool warm = o.cavitation == CavitationModel::MassConserving &&
+                    pr.initial_pressure_pa.size() == static_cast<std::size_t>(G.cells()) &&
+                    pr.initial_theta.size() == static_cast<std::size_t>(G.cells()) &&
+                    std::all_of(D.cell_of.begin(), D.cell_of.end(), [&](int c) { return std::isfinite(pr.initial_pressure_pa[c]); });
+  if (warm) {
+    double p_top = 0;
+    for (int c : D.cell_of) p_top = std::max(p_top, pr.initial_pressure_pa[c]);
+    if (p_top > table.p_hi()) table.build(pr.fluid, T, 2 * p_top);
+    x.resize(nu);
+    for (int u = 0; u < nu; ++u) {
+      const int c = D.cell_of[u];
+      S.p_pa[c] = pr.initial_pressure_pa[c];
+      x[u] = table.psi(S.p_pa[c]);
+      rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), pr.cell_temperature_k(c));
+    }
+    converged = true;
+  }
+  for (int it = 0; !warm && it < o.max_picard_iterations; ++it) {
     sum.picard_iterations = it + 1;
     b.setZero();
     for (const InteriorFace& f : D.inner) {
@@ -1146,6 +1165,13 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   std::vector<double> theta(G.cells(), 1.0);
   if (converged && o.cavitation == CavitationModel::MassConserving) {
     const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta);
+    if (!jr.converged && warm) {  // retry from the full-film solution
+      FilmProblem cold = pr;
+      cold.initial_pressure_pa.clear();
+      FilmSolution retry = solve_film_impl(cold, o, modes, gap_modes);
+      retry.summary.wall_time_in_seconds = seconds_since(t0);
+      return retry;
+    }
     sum.newton_iterations = jr.iterations;
     sum.jfo_row_updates = jr.row_updates;
     if (!jr.converged) { converged = false; sum.message = jr.message; }

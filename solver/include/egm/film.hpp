@@ -99,6 +99,12 @@ struct FilmProblem {
   // Optional warm start of the JFO iteration: fluid fraction per cell from a
   // previous solve (cells < 1 start in the cavity).
   std::vector<double> initial_theta;
+  // Optional JFO warm start of the pressure (Pa, every cell), with
+  // initial_theta: the previous solution's p and theta give the Newton
+  // iteration its start directly, and the full-film (non-cavitating) solve it
+  // otherwise starts from is skipped (it is still done, and the solve
+  // repeated from it, if the warm-started iteration fails).
+  std::vector<double> initial_pressure_pa;
   Fluid fluid;
   // Reference temperature (K): the Kirchhoff table is built at it, and it is
   // every cell's temperature unless temperature_k_cell is set.
