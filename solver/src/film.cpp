@@ -656,8 +656,10 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   enum class Kept { None, Full, Lu, Schur } kept = Kept::None;
   int nc = 0;
   std::vector<int> cav_cells, K;
-  SpMat JCF;
-  Eigen::MatrixXd W;
+  SpMat JCF, JFC;                // J_CF, and J_FC's columns K
+  std::vector<char> need;        // Schur products: rows of the factor needed
+  std::vector<int> need_list;
+  Eigen::VectorXd work;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> slu;
   // for the row updates: the factor's inverse permutation, each unknown's
   // neighbours (unknown, face coefficient), one n-by-1 column
@@ -666,6 +668,13 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   cholmod_common& chol_common = chol.cholmod();
   auto free_sparse = [&chol_common](cholmod_sparse* m) { cholmod_free_sparse(&m, &chol_common); };
   std::unique_ptr<cholmod_sparse, decltype(free_sparse)> rcol(nullptr, free_sparse);
+  // (the ordering is the pattern's, the same for every factorisation)
+  auto ensure_pinv = [&](const cholmod_factor* F) {
+    if (!pinv.empty()) return;
+    pinv.resize(nu);
+    const int* perm = static_cast<const int*>(F->Perm);
+    for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
+  };
   int crawl = 0;              // consecutive steps that only turned cavity cells full
   std::vector<int> upwind;    // built when first needed
   for (int it = 0; it < o.max_newton_iterations; ++it) {
@@ -692,10 +701,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (kept != Kept::None && changed <= o.jfo_row_update_limit && chol.modifiable()) {
         cholmod_factor* F = chol.factor();
         cholmod_common& cc = chol.cholmod();
-        if (pinv.empty()) {
-          pinv.resize(nu);
-          const int* perm = static_cast<const int*>(F->Perm);
-          for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
+        if (nbr_start.empty()) {
+          ensure_pinv(F);
           nbr_start.assign(nu + 1, 0);
           for (const InteriorFace& f : D.inner) { ++nbr_start[D.unknown[f.P] + 1]; ++nbr_start[D.unknown[f.N] + 1]; }
           for (int u = 0; u < nu; ++u) nbr_start[u + 1] += nbr_start[u];
@@ -781,13 +788,59 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
           }
         JCF.resize(nc, nu);
         JCF.setFromTriplets(tcf.begin(), tcf.end());
-        W.resize(0, 0);
+        JFC.resize(nu, static_cast<int>(K.size()));
+        JFC.setFromTriplets(tfc.begin(), tfc.end());
         if (!K.empty()) {
-          SpMat B(nu, static_cast<int>(K.size()));
-          B.setFromTriplets(tfc.begin(), tfc.end());
-          W = chol.solve(Eigen::MatrixXd(B));
-          for (int u : cav_cells) W.row(u).setZero();
-          const Eigen::MatrixXd CW = JCF * W;  // nc x |K|
+          Eigen::MatrixXd CW;  // J_CF J_FF^-1 J_FC, nc x |K|
+          if (chol.modifiable()) {
+            // On the simplicial LDL' factor (P J_FF P' = L D L'), by sparse
+            // substitutions: J_FC's columns have one or two entries, so the
+            // forward substitution touches only their reach, and J_CF reads
+            // only the film cells next to the cavity, so the backward one
+            // only computes those and the rows they depend on (the
+            // factor's upper part): a few times cheaper than full solves.
+            cholmod_factor* F = chol.factor();
+            const int* Lp = static_cast<const int*>(F->p);
+            const int* Li = static_cast<const int*>(F->i);
+            const int* Lnz = static_cast<const int*>(F->nz);
+            const double* Lx = static_cast<const double*>(F->x);
+            ensure_pinv(F);
+            need.assign(nu, 0);
+            for (const auto& t : tcf) need[pinv[t.col()]] = 1;
+            need_list.clear();
+            for (int j = 0; j < nu; ++j) {
+              if (!need[j]) continue;
+              need_list.push_back(j);
+              for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) need[Li[q]] = 1;
+            }
+            CW.setZero(nc, static_cast<int>(K.size()));
+            work.setZero(nu);
+            for (int k = 0; k < static_cast<int>(K.size()); ++k) {
+              int j0 = nu;
+              for (SpMat::InnerIterator itb(JFC, k); itb; ++itb) {
+                const int j = pinv[itb.row()];
+                work[j] = itb.value();
+                j0 = std::min(j0, j);
+              }
+              for (int j = j0; j < nu; ++j) {  // L z = P b
+                const double zj = work[j];
+                if (zj == 0) continue;
+                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) work[Li[q]] -= Lx[q] * zj;
+              }
+              for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' w = D^-1 z, needed rows
+                const int j = *jt;
+                double v = work[j] / Lx[Lp[j]];
+                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) v -= Lx[q] * work[Li[q]];
+                work[j] = v;
+              }
+              for (const auto& t : tcf) CW(t.row(), k) += t.value() * work[pinv[t.col()]];
+              std::fill(work.data() + std::min(j0, need_list.empty() ? nu : need_list.front()), work.data() + nu, 0.0);
+            }
+          } else {
+            Eigen::MatrixXd W = chol.solve(Eigen::MatrixXd(JFC));
+            for (int u : cav_cells) W.row(u).setZero();
+            CW = JCF * W;
+          }
           for (std::size_t k = 0; k < K.size(); ++k)
             for (int r = 0; r < nc; ++r)
               if (CW(r, k) != 0) tcc.emplace_back(r, cidx[K[k]], -CW(r, k));
@@ -813,11 +866,13 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         for (int k = 0; k < nc; ++k) rc[k] = -R[cav_cells[k]];
         rc -= JCF * y;
         const Eigen::VectorXd dC = slu.solve(rc);
-        step = y;
-        if (!K.empty()) {
+        if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
           Eigen::VectorXd dK(K.size());
           for (std::size_t k = 0; k < K.size(); ++k) dK[k] = dC[cidx[K[k]]];
-          step -= W * dK;
+          rF -= JFC * dK;
+          step = chol.solve(rF);
+        } else {
+          step = y;
         }
         for (int k = 0; k < nc; ++k) step[cav_cells[k]] = dC[k];
       }
