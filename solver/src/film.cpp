@@ -2,6 +2,7 @@
 #include "egm/film.hpp"
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/Dense>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <Eigen/UmfPackSupport>
@@ -661,6 +662,23 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   std::vector<int> need_list;
   Eigen::VectorXd work;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> slu;
+  using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+  SpMat JCC;                     // J_CC, by columns and by rows
+  RowMat JCC_rows;
+  std::vector<int> cc_order;     // an upwind order of the cavity cells
+  bool cc_upwind = false;        // J_CC is triangular in cc_order: the Woodbury solve
+  Eigen::MatrixXd wood_G;
+  Eigen::FullPivLU<Eigen::MatrixXd> wood_lu;
+  auto cc_solve = [&](auto& b) {  // b = J_CC^-1 b, by substitution in cc_order
+    for (int r : cc_order) {
+      double d = 1;
+      for (RowMat::InnerIterator itc(JCC_rows, r); itc; ++itc) {
+        if (itc.col() == r) { d = itc.value(); continue; }
+        for (int j = 0; j < b.cols(); ++j) b(r, j) -= itc.value() * b(itc.col(), j);
+      }
+      for (int j = 0; j < b.cols(); ++j) b(r, j) /= d;
+    }
+  };
   // for the row updates: the factor's inverse permutation, each unknown's
   // neighbours (unknown, face coefficient), one n-by-1 column
   std::vector<int> pinv, nbr_start;
@@ -790,8 +808,42 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         JCF.setFromTriplets(tcf.begin(), tcf.end());
         JFC.resize(nu, static_cast<int>(K.size()));
         JFC.setFromTriplets(tfc.begin(), tfc.end());
+        // J_CC alone is the upwind Couette transport of theta through the
+        // cavity: each cell's row reads its own theta and its upstream
+        // neighbours', so unless the flow closes a loop inside the cavity it
+        // is triangular in an upwind order of the cells (found by Kahn's
+        // topological sort). Then the Schur complement S = J_CC - CW E'
+        // (E: the columns K) is solved by the Woodbury formula, with
+        // substitutions in that order and a dense |K| x |K| LU, instead of a
+        // sparse LU of S.
+        JCC.resize(nc, nc);
+        JCC.setFromTriplets(tcc.begin(), tcc.end());
+        JCC_rows = JCC;
+        {
+          std::vector<int> pending(nc, 0);  // upstream cells not yet ordered
+          bool diag = true;
+          for (int r = 0; r < nc && diag; ++r) {
+            bool has_diag = false;
+            for (RowMat::InnerIterator itc(JCC_rows, r); itc; ++itc) {
+              if (itc.col() == r) has_diag = itc.value() != 0;
+              else ++pending[r];
+            }
+            diag = has_diag;
+          }
+          cc_order.clear();
+          if (diag) {
+            for (int r = 0; r < nc; ++r)
+              if (pending[r] == 0) cc_order.push_back(r);
+            for (std::size_t q = 0; q < cc_order.size(); ++q) {
+              const int c = cc_order[q];
+              for (SpMat::InnerIterator itc(JCC, c); itc; ++itc)
+                if (itc.row() != c && --pending[itc.row()] == 0) cc_order.push_back(static_cast<int>(itc.row()));
+            }
+          }
+          cc_upwind = static_cast<int>(cc_order.size()) == nc;
+        }
+        Eigen::MatrixXd CW;  // J_CF J_FF^-1 J_FC, nc x |K|
         if (!K.empty()) {
-          Eigen::MatrixXd CW;  // J_CF J_FF^-1 J_FC, nc x |K|
           if (chol.modifiable()) {
             // On the simplicial LDL' factor (P J_FF P' = L D L'), by sparse
             // substitutions: J_FC's columns have one or two entries, so the
@@ -841,14 +893,25 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
             for (int u : cav_cells) W.row(u).setZero();
             CW = JCF * W;
           }
+        }
+        if (cc_upwind && !K.empty()) {
+          // S^-1 = T^-1 + G M^-1 E' T^-1 with T = J_CC, G = T^-1 CW, M = I - E' G
+          wood_G = CW;
+          cc_solve(wood_G);
+          Eigen::MatrixXd M = Eigen::MatrixXd::Identity(CW.cols(), CW.cols());
+          for (int k = 0; k < static_cast<int>(K.size()); ++k) M.row(k) -= wood_G.row(cidx[K[k]]);
+          wood_lu.compute(M);
+          if (!wood_lu.isInvertible()) cc_upwind = false;
+        }
+        if (!cc_upwind) {
           for (std::size_t k = 0; k < K.size(); ++k)
             for (int r = 0; r < nc; ++r)
               if (CW(r, k) != 0) tcc.emplace_back(r, cidx[K[k]], -CW(r, k));
+          SpMat Sc(nc, nc);
+          Sc.setFromTriplets(tcc.begin(), tcc.end());
+          slu.compute(Sc);
+          if (slu.info() != Eigen::Success) { res.message = "JFO cavity Schur complement is singular"; return res; }
         }
-        SpMat Sc(nc, nc);
-        Sc.setFromTriplets(tcc.begin(), tcc.end());
-        slu.compute(Sc);
-        if (slu.info() != Eigen::Success) { res.message = "JFO cavity Schur complement is singular"; return res; }
         kept = Kept::Schur;
       }
     }
@@ -865,7 +928,16 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         Eigen::VectorXd rc(nc);
         for (int k = 0; k < nc; ++k) rc[k] = -R[cav_cells[k]];
         rc -= JCF * y;
-        const Eigen::VectorXd dC = slu.solve(rc);
+        Eigen::VectorXd dC;
+        if (cc_upwind) {
+          cc_solve(rc);
+          Eigen::VectorXd ez(K.size());
+          for (std::size_t k = 0; k < K.size(); ++k) ez[k] = rc[cidx[K[k]]];
+          dC = rc;
+          if (!K.empty()) dC += wood_G * wood_lu.solve(ez);
+        } else {
+          dC = slu.solve(rc);
+        }
         if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
           Eigen::VectorXd dK(K.size());
           for (std::size_t k = 0; k < K.size(); ++k) dK[k] = dC[cidx[K[k]]];
