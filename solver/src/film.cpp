@@ -1299,6 +1299,22 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       retry.summary.wall_time_in_seconds = seconds_since(t0);
       return retry;
     }
+    if (jr.converged) {
+      // A peak beyond the Kirchhoff table (linear beyond its end, where
+      // Psi is not) is solved again from this solution with the table
+      // widened to it (as the full-film iteration does).
+      double p_top = 0;
+      for (int u = 0; u < nu; ++u) p_top = std::max(p_top, table.p(x[u]));
+      if (p_top > table.p_hi() && p_top <= kMaxFilmPressure_Pa) {
+        FilmProblem again = pr;
+        again.initial_theta = theta;
+        again.initial_pressure_pa.assign(G.cells(), 0.0);
+        for (int u = 0; u < nu; ++u) again.initial_pressure_pa[D.cell_of[u]] = table.p(x[u]);
+        FilmSolution widened = solve_film_impl(again, o, modes, gap_modes);
+        widened.summary.wall_time_in_seconds = seconds_since(t0);
+        return widened;
+      }
+    }
     sum.newton_iterations = jr.iterations;
     sum.jfo_row_updates = jr.row_updates;
     if (!jr.converged) { converged = false; sum.message = jr.message; }
