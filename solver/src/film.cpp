@@ -2,6 +2,7 @@
 #include "egm/film.hpp"
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/Dense>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <Eigen/UmfPackSupport>
@@ -585,7 +586,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (tg < 1 - 1e-12) phi[u] = std::min(phi[u], (std::max(tg, 0.0) - 1) * c_theta);
       else phi[u] = std::max(phi[u], 0.0);
     }
-  double scale = 0;  // mass-flow scale: boundary fluxes of the full-film solution
+  double scale = 0;  // mass-flow scale: boundary fluxes of the start (the full-film solution or the warm start)
   for (std::size_t k = 0; k < D.bnd.size(); ++k) {
     const BoundaryFace& f = D.bnd[k];
     scale += std::abs(f.a * (x[D.unknown[f.P]] - psi_d[k]) + rho[f.P] * f.couette);
@@ -656,9 +657,28 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   enum class Kept { None, Full, Lu, Schur } kept = Kept::None;
   int nc = 0;
   std::vector<int> cav_cells, K;
-  SpMat JCF;
-  Eigen::MatrixXd W;
+  SpMat JCF, JFC;                // J_CF, and J_FC's columns K
+  std::vector<char> need;        // Schur products: rows of the factor needed
+  std::vector<int> need_list;
+  Eigen::VectorXd work;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> slu;
+  using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+  SpMat JCC;                     // J_CC, by columns and by rows
+  RowMat JCC_rows;
+  std::vector<int> cc_order;     // an upwind order of the cavity cells
+  bool cc_upwind = false;        // J_CC is triangular in cc_order: the Woodbury solve
+  Eigen::MatrixXd wood_G;
+  Eigen::FullPivLU<Eigen::MatrixXd> wood_lu;
+  auto cc_solve = [&](auto& b) {  // b = J_CC^-1 b, by substitution in cc_order
+    for (int r : cc_order) {
+      double d = 1;
+      for (RowMat::InnerIterator itc(JCC_rows, r); itc; ++itc) {
+        if (itc.col() == r) { d = itc.value(); continue; }
+        for (int j = 0; j < b.cols(); ++j) b(r, j) -= itc.value() * b(itc.col(), j);
+      }
+      for (int j = 0; j < b.cols(); ++j) b(r, j) /= d;
+    }
+  };
   // for the row updates: the factor's inverse permutation, each unknown's
   // neighbours (unknown, face coefficient), one n-by-1 column
   std::vector<int> pinv, nbr_start;
@@ -666,6 +686,13 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   cholmod_common& chol_common = chol.cholmod();
   auto free_sparse = [&chol_common](cholmod_sparse* m) { cholmod_free_sparse(&m, &chol_common); };
   std::unique_ptr<cholmod_sparse, decltype(free_sparse)> rcol(nullptr, free_sparse);
+  // (the ordering is the pattern's, the same for every factorisation)
+  auto ensure_pinv = [&](const cholmod_factor* F) {
+    if (!pinv.empty()) return;
+    pinv.resize(nu);
+    const int* perm = static_cast<const int*>(F->Perm);
+    for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
+  };
   int crawl = 0;              // consecutive steps that only turned cavity cells full
   std::vector<int> upwind;    // built when first needed
   for (int it = 0; it < o.max_newton_iterations; ++it) {
@@ -692,10 +719,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (kept != Kept::None && changed <= o.jfo_row_update_limit && chol.modifiable()) {
         cholmod_factor* F = chol.factor();
         cholmod_common& cc = chol.cholmod();
-        if (pinv.empty()) {
-          pinv.resize(nu);
-          const int* perm = static_cast<const int*>(F->Perm);
-          for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
+        if (nbr_start.empty()) {
+          ensure_pinv(F);
           nbr_start.assign(nu + 1, 0);
           for (const InteriorFace& f : D.inner) { ++nbr_start[D.unknown[f.P] + 1]; ++nbr_start[D.unknown[f.N] + 1]; }
           for (int u = 0; u < nu; ++u) nbr_start[u + 1] += nbr_start[u];
@@ -781,21 +806,112 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
           }
         JCF.resize(nc, nu);
         JCF.setFromTriplets(tcf.begin(), tcf.end());
-        W.resize(0, 0);
+        JFC.resize(nu, static_cast<int>(K.size()));
+        JFC.setFromTriplets(tfc.begin(), tfc.end());
+        // J_CC alone is the upwind Couette transport of theta through the
+        // cavity: each cell's row reads its own theta and its upstream
+        // neighbours', so unless the flow closes a loop inside the cavity it
+        // is triangular in an upwind order of the cells (found by Kahn's
+        // topological sort). Then the Schur complement S = J_CC - CW E'
+        // (E: the columns K) is solved by the Woodbury formula, with
+        // substitutions in that order and a dense |K| x |K| LU, instead of a
+        // sparse LU of S.
+        JCC.resize(nc, nc);
+        JCC.setFromTriplets(tcc.begin(), tcc.end());
+        JCC_rows = JCC;
+        {
+          std::vector<int> pending(nc, 0);  // upstream cells not yet ordered
+          bool diag = true;
+          for (int r = 0; r < nc && diag; ++r) {
+            bool has_diag = false;
+            for (RowMat::InnerIterator itc(JCC_rows, r); itc; ++itc) {
+              if (itc.col() == r) has_diag = itc.value() != 0;
+              else ++pending[r];
+            }
+            diag = has_diag;
+          }
+          cc_order.clear();
+          if (diag) {
+            for (int r = 0; r < nc; ++r)
+              if (pending[r] == 0) cc_order.push_back(r);
+            for (std::size_t q = 0; q < cc_order.size(); ++q) {
+              const int c = cc_order[q];
+              for (SpMat::InnerIterator itc(JCC, c); itc; ++itc)
+                if (itc.row() != c && --pending[itc.row()] == 0) cc_order.push_back(static_cast<int>(itc.row()));
+            }
+          }
+          cc_upwind = static_cast<int>(cc_order.size()) == nc;
+        }
+        Eigen::MatrixXd CW;  // J_CF J_FF^-1 J_FC, nc x |K|
         if (!K.empty()) {
-          SpMat B(nu, static_cast<int>(K.size()));
-          B.setFromTriplets(tfc.begin(), tfc.end());
-          W = chol.solve(Eigen::MatrixXd(B));
-          for (int u : cav_cells) W.row(u).setZero();
-          const Eigen::MatrixXd CW = JCF * W;  // nc x |K|
+          if (chol.modifiable()) {
+            // On the simplicial LDL' factor (P J_FF P' = L D L'), by sparse
+            // substitutions: J_FC's columns have one or two entries, so the
+            // forward substitution touches only their reach, and J_CF reads
+            // only the film cells next to the cavity, so the backward one
+            // only computes those and the rows they depend on (the
+            // factor's upper part): a few times cheaper than full solves.
+            cholmod_factor* F = chol.factor();
+            const int* Lp = static_cast<const int*>(F->p);
+            const int* Li = static_cast<const int*>(F->i);
+            const int* Lnz = static_cast<const int*>(F->nz);
+            const double* Lx = static_cast<const double*>(F->x);
+            ensure_pinv(F);
+            need.assign(nu, 0);
+            for (const auto& t : tcf) need[pinv[t.col()]] = 1;
+            need_list.clear();
+            for (int j = 0; j < nu; ++j) {
+              if (!need[j]) continue;
+              need_list.push_back(j);
+              for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) need[Li[q]] = 1;
+            }
+            CW.setZero(nc, static_cast<int>(K.size()));
+            work.setZero(nu);
+            for (int k = 0; k < static_cast<int>(K.size()); ++k) {
+              int j0 = nu;
+              for (SpMat::InnerIterator itb(JFC, k); itb; ++itb) {
+                const int j = pinv[itb.row()];
+                work[j] = itb.value();
+                j0 = std::min(j0, j);
+              }
+              for (int j = j0; j < nu; ++j) {  // L z = P b
+                const double zj = work[j];
+                if (zj == 0) continue;
+                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) work[Li[q]] -= Lx[q] * zj;
+              }
+              for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' w = D^-1 z, needed rows
+                const int j = *jt;
+                double v = work[j] / Lx[Lp[j]];
+                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) v -= Lx[q] * work[Li[q]];
+                work[j] = v;
+              }
+              for (const auto& t : tcf) CW(t.row(), k) += t.value() * work[pinv[t.col()]];
+              std::fill(work.data() + std::min(j0, need_list.empty() ? nu : need_list.front()), work.data() + nu, 0.0);
+            }
+          } else {
+            Eigen::MatrixXd W = chol.solve(Eigen::MatrixXd(JFC));
+            for (int u : cav_cells) W.row(u).setZero();
+            CW = JCF * W;
+          }
+        }
+        if (cc_upwind && !K.empty()) {
+          // S^-1 = T^-1 + G M^-1 E' T^-1 with T = J_CC, G = T^-1 CW, M = I - E' G
+          wood_G = CW;
+          cc_solve(wood_G);
+          Eigen::MatrixXd M = Eigen::MatrixXd::Identity(CW.cols(), CW.cols());
+          for (int k = 0; k < static_cast<int>(K.size()); ++k) M.row(k) -= wood_G.row(cidx[K[k]]);
+          wood_lu.compute(M);
+          if (!wood_lu.isInvertible()) cc_upwind = false;
+        }
+        if (!cc_upwind) {
           for (std::size_t k = 0; k < K.size(); ++k)
             for (int r = 0; r < nc; ++r)
               if (CW(r, k) != 0) tcc.emplace_back(r, cidx[K[k]], -CW(r, k));
+          SpMat Sc(nc, nc);
+          Sc.setFromTriplets(tcc.begin(), tcc.end());
+          slu.compute(Sc);
+          if (slu.info() != Eigen::Success) { res.message = "JFO cavity Schur complement is singular"; return res; }
         }
-        SpMat Sc(nc, nc);
-        Sc.setFromTriplets(tcc.begin(), tcc.end());
-        slu.compute(Sc);
-        if (slu.info() != Eigen::Success) { res.message = "JFO cavity Schur complement is singular"; return res; }
         kept = Kept::Schur;
       }
     }
@@ -812,12 +928,23 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         Eigen::VectorXd rc(nc);
         for (int k = 0; k < nc; ++k) rc[k] = -R[cav_cells[k]];
         rc -= JCF * y;
-        const Eigen::VectorXd dC = slu.solve(rc);
-        step = y;
-        if (!K.empty()) {
+        Eigen::VectorXd dC;
+        if (cc_upwind) {
+          cc_solve(rc);
+          Eigen::VectorXd ez(K.size());
+          for (std::size_t k = 0; k < K.size(); ++k) ez[k] = rc[cidx[K[k]]];
+          dC = rc;
+          if (!K.empty()) dC += wood_G * wood_lu.solve(ez);
+        } else {
+          dC = slu.solve(rc);
+        }
+        if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
           Eigen::VectorXd dK(K.size());
           for (std::size_t k = 0; k < K.size(); ++k) dK[k] = dC[cidx[K[k]]];
-          step -= W * dK;
+          rF -= JFC * dK;
+          step = chol.solve(rF);
+        } else {
+          step = y;
         }
         for (int k = 0; k < nc; ++k) step[cav_cells[k]] = dC[k];
       }
@@ -996,7 +1123,26 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   auto change_grew = [](double now, double before) { return before > 0 && now > 0.7 * before; };
   bool converged = false;
   const auto ts = Clock::now();
-  for (int it = 0; it < o.max_picard_iterations; ++it) {
+  // JFO warm start from a previous solution's pressure and film fraction:
+  // the Newton iteration starts there, without the full-film solve.
+  const bool warm = o.cavitation == CavitationModel::MassConserving &&
+                    pr.initial_pressure_pa.size() == static_cast<std::size_t>(G.cells()) &&
+                    pr.initial_theta.size() == static_cast<std::size_t>(G.cells()) &&
+                    std::all_of(D.cell_of.begin(), D.cell_of.end(), [&](int c) { return std::isfinite(pr.initial_pressure_pa[c]); });
+  if (warm) {
+    double p_top = 0;
+    for (int c : D.cell_of) p_top = std::max(p_top, pr.initial_pressure_pa[c]);
+    if (p_top > table.p_hi()) table.build(pr.fluid, T, 2 * p_top);
+    x.resize(nu);
+    for (int u = 0; u < nu; ++u) {
+      const int c = D.cell_of[u];
+      S.p_pa[c] = pr.initial_pressure_pa[c];
+      x[u] = table.psi(S.p_pa[c]);
+      rho[c] = pr.fluid.density_kg_per_m3(std::max(S.p_pa[c], 0.0), pr.cell_temperature_k(c));
+    }
+    converged = true;
+  }
+  for (int it = 0; !warm && it < o.max_picard_iterations; ++it) {
     sum.picard_iterations = it + 1;
     b.setZero();
     for (const InteriorFace& f : D.inner) {
@@ -1146,6 +1292,29 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   std::vector<double> theta(G.cells(), 1.0);
   if (converged && o.cavitation == CavitationModel::MassConserving) {
     const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta);
+    if (!jr.converged && warm) {  // retry from the full-film solution
+      FilmProblem cold = pr;
+      cold.initial_pressure_pa.clear();
+      FilmSolution retry = solve_film_impl(cold, o, modes, gap_modes);
+      retry.summary.wall_time_in_seconds = seconds_since(t0);
+      return retry;
+    }
+    if (jr.converged) {
+      // A peak beyond the Kirchhoff table (linear beyond its end, where
+      // Psi is not) is solved again from this solution with the table
+      // widened to it (as the full-film iteration does).
+      double p_top = 0;
+      for (int u = 0; u < nu; ++u) p_top = std::max(p_top, table.p(x[u]));
+      if (p_top > table.p_hi() && p_top <= kMaxFilmPressure_Pa) {
+        FilmProblem again = pr;
+        again.initial_theta = theta;
+        again.initial_pressure_pa.assign(G.cells(), 0.0);
+        for (int u = 0; u < nu; ++u) again.initial_pressure_pa[D.cell_of[u]] = table.p(x[u]);
+        FilmSolution widened = solve_film_impl(again, o, modes, gap_modes);
+        widened.summary.wall_time_in_seconds = seconds_since(t0);
+        return widened;
+      }
+    }
     sum.newton_iterations = jr.iterations;
     sum.jfo_row_updates = jr.row_updates;
     if (!jr.converged) { converged = false; sum.message = jr.message; }
