@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "egm/design_io.hpp"
+#include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
 #include "egm/fixed_gap.hpp"
 #include "egm/image.hpp"
@@ -135,6 +136,8 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
     if (s.pressures_bar.empty() || s.speeds_rpm.empty()) t.fail("pressures_bar", "expected at least one pressure and one speed");
     s.models = t.has("models") ? t.strings("models", {"mixed", "full_film"}) : std::vector<std::string>{"mixed"};
     s.cavitation = t.choice_or("cavitation", "jfo", {"jfo", "swift-stieber", "none"});
+    s.deformation = t.boolean_or("deformation", false);
+    s.thermal = t.boolean_or("thermal", true);
     t.finish();
     r.finish();
     return s;
@@ -384,11 +387,24 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
   for (const std::string& m : st.models)
     for (double n : st.speeds_rpm)
       for (double p : st.pressures_bar) pts.push_back({m, n, p});
-  auto key = [](const Point& p) {
-    char b[96];
-    std::snprintf(b, sizeof b, "%s/%.6g/%.6g", p.model.c_str(), p.rpm, p.bar);
+  // (an elastic point is keyed apart: a study switched to deformation does
+  // not pick up its rigid results from the log, nor the other way round)
+  auto key = [&st](const Point& p) {
+    char b[112];
+    std::snprintf(b, sizeof b, "%s/%.6g/%.6g%s%s", p.model.c_str(), p.rpm, p.bar, st.deformation ? "/elastic" : "",
+                  st.thermal ? "" : "/isothermal");
     return std::string(b);
   };
+  // The FE influence matrices, built (or read from the cache) once for all points.
+  std::shared_ptr<const egm::DeformationModel> model;
+  if (st.deformation) {
+    egm::StructureOptions so;
+    so.cache_dir = egm::default_structure_cache_dir();
+    auto m = std::make_shared<egm::DeformationModel>(base, so);
+    if (!m->ok()) throw std::runtime_error("structure model failed: " + m->report());
+    out << "deformation: " << m->report() << '\n';
+    model = m;
+  }
   std::vector<std::string> keys;
   for (const Point& p : pts) keys.push_back(key(p));
   auto work = [&](std::size_t i) {
@@ -400,7 +416,13 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     o.film.flow_factors = p.model == "mixed";
     o.contact = p.model == "mixed";
     egm::cavitation_model_from_name(st.cavitation, &o.film.cavitation);
-    json j{{"model", p.model}, {"speed_rpm", p.rpm}, {"pressure_bar", p.bar}};
+    o.thermal = st.thermal;
+    if (model) {  // elastic only: thermal deformation would need the thermal model's heat fluxes, which a sweep does not tune
+      o.deformation = model;
+      o.elastic = true;
+      o.thermal_deformation = false;
+    }
+    json j{{"model", p.model}, {"speed_rpm", p.rpm}, {"pressure_bar", p.bar}, {"deformation", st.deformation}, {"thermal", st.thermal}};
     const egm::Result r = egm::evaluate(base, op, o);
     const egm::Metrics& m = r.metrics;
     j["status"] = egm::to_string(r.status);

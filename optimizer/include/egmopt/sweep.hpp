@@ -23,6 +23,7 @@ struct SweepStudy {
   std::vector<double> pressures_bar, speeds_rpm;
   std::vector<std::string> models;  // "mixed", "full_film"
   std::string cavitation = "jfo";
+  bool deformation = false;  // operating_points: couple the bushing's and gears' elastic deformation (FE influence matrices)
   egm::OperatingCondition op;
   // kind "load_support": `points` log-spaced uniform gaps x roughnesses at one shaft angle
   double gap_min_m = 0, gap_max_m = 0, angle_rad = 0;
@@ -50,7 +51,7 @@ struct SweepStudy {
   std::string march = "transient";                // "transient" (plain march in time, no settling) | "periodic"
   int steps_per_period = 16, max_periods = 40;
   double periodic_tolerance = 2e-3;
-  bool thermal = false;
+  bool thermal = false;  // sequence: [model] thermal (default off); operating_points: [sweep] thermal (default on)
 };
 
 // Reads and checks a study file (not the design it names); throws
