@@ -100,3 +100,32 @@ TEST(Sweep, GapRangeIsPhysical) {
     EXPECT_NE(std::string(e.what()).find("sweep.gap_um_min"), std::string::npos) << e.what();
   }
 }
+
+// An operating-points study may couple the elastic deformation and switch the
+// thermal model; both default to what they were before the keys existed
+// (rigid, thermal on), and a wrong type names the key.
+TEST(Sweep, OperatingPointsReadDeformationAndThermal) {
+  const std::string base = R"([study]
+name = "op"
+kind = "operating_points"
+design = "../designs/case1b.toml"
+[operating_condition]
+pressure_bar = 100.0
+speed_rpm = 1000.0
+[sweep]
+pressures_bar = [16.0, 160.0]
+speeds_rpm = [500.0]
+)";
+  const egmopt::SweepStudy plain = egmopt::read_sweep_study_text(base, "op.toml");
+  EXPECT_FALSE(plain.deformation);
+  EXPECT_TRUE(plain.thermal);
+  const egmopt::SweepStudy elastic = egmopt::read_sweep_study_text(base + "deformation = true\nthermal = false\n", "op.toml");
+  EXPECT_TRUE(elastic.deformation);
+  EXPECT_FALSE(elastic.thermal);
+  try {
+    egmopt::read_sweep_study_text(base + "deformation = \"yes\"\n", "op.toml");
+    ADD_FAILURE() << "a string was accepted for a boolean";
+  } catch (const egm::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep.deformation"), std::string::npos) << e.what();
+  }
+}

@@ -390,7 +390,15 @@ class Marcher {
     }
     if (o_.deformation && o_.elastic) {  // EHD: update this step's deformation from the new pressures (relaxed)
       std::array<std::vector<double>, 2> un;
-      o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&E.film[0].p_pa, &E.film[1].p_pa}, op_, un);
+      // The faces carry the film pressure and, where the asperities touch,
+      // the contact pressure (nominal, as in the balance): both deform them.
+      std::array<std::vector<double>, 2> load;
+      for (int g = 0; g < 2; ++g) {
+        load[g] = E.film[g].p_pa;
+        if (!E.contact_p[g].empty())
+          for (std::size_t c = 0; c < load[g].size(); ++c) load[g][c] += E.contact_p[g][c];
+      }
+      o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&load[0], &load[1]}, op_, un);
       E.deformation_change = 0;
       for (int g = 0; g < 2; ++g) {
         if (u_[step][g].size() != un[g].size()) u_[step][g].assign(un[g].size(), 0.0);

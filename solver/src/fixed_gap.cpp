@@ -145,9 +145,24 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
     if (!opt.deformation) break;
     R.ehd_iterations = it + 1;
     if (!R.gears[0].film.summary.ok() || !R.gears[1].film.summary.ok()) break;
-    std::array<std::vector<double>, 2> un;
-    opt.deformation->displacement(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()},
-                                  {&R.gears[0].film.p_pa, &R.gears[1].film.p_pa}, op, un);
+    // the faces' load: film pressure plus, where asperities touch, contact pressure
+    std::array<std::vector<double>, 2> load, un;
+    for (int g = 0; g < 2; ++g) {
+      const GearGapResult& G = R.gears[g];
+      load[g] = G.film.p_pa;
+      if (!law) continue;
+      const StructuredGrid& SG = G.gap->grid;
+      std::vector<char> inc(SG.cells());
+      std::vector<double> area(SG.cells());
+      for (int c = 0; c < SG.cells(); ++c) {
+        inc[c] = G.problem.cell_patch[c] == kFilmCell;
+        area[c] = G.problem.film_area(c);
+      }
+      const ContactField cf = contact_field(SG, inc, area, G.problem.h_m, G.problem.u_xi_m_per_s,
+                                            G.problem.u_eta_m_per_s, *law, d.contact.friction_coefficient);
+      for (std::size_t c = 0; c < load[g].size() && c < cf.pressure_pa.size(); ++c) load[g][c] += cf.pressure_pa[c];
+    }
+    opt.deformation->displacement(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()}, {&load[0], &load[1]}, op, un);
     double du = 0;
     for (int g = 0; g < 2; ++g)
       for (std::size_t c = 0; c < u[g].size(); ++c) {
