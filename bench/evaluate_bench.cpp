@@ -91,6 +91,39 @@ void BM_ThermalDeformationEvaluation(benchmark::State& st) {
 }
 BENCHMARK(BM_ThermalDeformationEvaluation)->Args({100, 1000, 0})->Args({100, 1000, 1})->ArgNames({"bar", "rpm", "jfo"})->Unit(benchmark::kSecond)->Iterations(1);
 
+// The elastic (EHD) full evaluation: Case 1B, isothermal, JFO, the bushing's
+// and gears' deformation coupled at every step (Anderson-accelerated). The
+// influence matrices come from the cache (built once, ~10 s, not timed).
+void BM_ElasticEvaluation(benchmark::State& st) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  egm::StructureOptions so;
+  so.cache_dir = egm::default_structure_cache_dir();
+  auto model = std::make_shared<egm::DeformationModel>(d, so);
+  if (!model->ok()) { st.SkipWithError(model->report().c_str()); return; }
+  egm::ModelOptions o;
+  o.thermal = false;
+  o.film.cavitation = egm::CavitationModel::MassConserving;
+  o.deformation = model;
+  o.elastic = true;
+  o.thermal_deformation = false;
+  egm::Result r;
+  for (auto _ : st) {
+    r = egm::evaluate(d, op_at(static_cast<double>(st.range(0)), static_cast<double>(st.range(1))), o);
+    const double power = r.metrics.total_power_w;
+    benchmark::DoNotOptimize(power);
+  }
+  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
+  const egm::Metrics& m = r.metrics;
+  st.counters["periods"] = r.periods;
+  st.counters["film_solves"] = r.film_solves;
+  st.counters["P_W"] = m.total_power_w;
+  st.counters["hmin_um"] = m.h_min_m * 1e6;
+  st.counters["u_max_um"] = m.elastic_deformation_max_m * 1e6;
+  st.counters["peak_rss_MB"] = peak_rss_mb();
+}
+BENCHMARK(BM_ElasticEvaluation)->Args({100, 1000})->Args({200, 2000})->ArgNames({"bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
+
 // Case 1A at 0.4 p_ref, 300 rpm, tilted gap 0.8/6/3 um (cavitates ~6 %).
 void BM_CavitatingFilm(benchmark::State& st) {
   const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1a.toml");
