@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "egm/design_io.hpp"
@@ -47,4 +48,45 @@ TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
   EXPECT_GT(m.h_max_m, rigid.metrics.h_max_m + 1e-6);
   EXPECT_GT(m.h_min_m, 0);
   EXPECT_NE(m.thermal_deformation_min_m, 0);
+}
+
+// The elastic march at the drain-leakage study's conditions (seed §5.3,
+// finding 5): Case 1B, isothermal, JFO, 500 rpm. At 160 bar the plate bends
+// its HP side open by ~20 um and the rigid plane settles below zero at T2;
+// before the deformation hand-over to every step and the Anderson-accelerated
+// update this march failed in its first period. Compared with: its own
+// criteria (periodic state; every step's balance re-evaluated at its final
+// state), the rigid march at the same condition, and the seed's trend (drain
+// leakage rising steeply with pressure).
+TEST(Tehd, ElasticMarchConvergesAndDrainLeakageRisesWithPressure) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  StructureOptions so;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
+  auto model = std::make_shared<DeformationModel>(d, so);
+  ASSERT_TRUE(model->ok()) << model->report();
+  ModelOptions o;
+  o.thermal = false;
+  o.film.cavitation = CavitationModel::MassConserving;
+  o.verify_step_equilibrium = true;
+  auto at = [&](double bar, bool elastic) {
+    OperatingCondition op;
+    op.outlet_pressure_pa = kAtmosphere_Pa + bar * 1e5;
+    op.speed_rad_per_s = 500 * kPi / 30;
+    ModelOptions oo = o;
+    if (elastic) oo.deformation = model;
+    return evaluate(d, op, oo);
+  };
+  const Result lo = at(40, true), hi = at(160, true), rigid = at(160, false);
+  for (const Result* r : {&lo, &hi, &rigid}) ASSERT_EQ(r->status, EvalStatus::Converged) << r->message;
+  std::printf("  elastic 500 rpm: drain leakage %.3g ml/min at 40 bar, %.3g at 160 bar (rigid %.3g); "
+              "h min %.3f um, deformation %.2f .. %.2f um at 160 bar; %d periods, %d film solves, %.1f s\n",
+              lo.metrics.machine_drain_leakage_m3_per_s * 6e7, hi.metrics.machine_drain_leakage_m3_per_s * 6e7,
+              rigid.metrics.machine_drain_leakage_m3_per_s * 6e7, hi.metrics.h_min_m * 1e6,
+              hi.metrics.elastic_deformation_min_m * 1e6, hi.metrics.elastic_deformation_max_m * 1e6, hi.periods,
+              hi.film_solves, hi.wall_time_in_seconds);
+  EXPECT_LE(hi.periodic_error, o.periodic_tolerance);
+  for (const StepRecord& s : hi.last_period) EXPECT_LE(s.verified_residual, 10 * o.step_tolerance) << s.phi_deg;
+  EXPECT_GT(hi.metrics.elastic_deformation_max_m, 5e-6);  // the HP side bends open
+  EXPECT_GT(hi.metrics.machine_drain_leakage_m3_per_s, 5 * lo.metrics.machine_drain_leakage_m3_per_s);
+  EXPECT_GT(hi.metrics.machine_drain_leakage_m3_per_s, 5 * rigid.metrics.machine_drain_leakage_m3_per_s);
 }

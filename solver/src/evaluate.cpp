@@ -1246,7 +1246,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         if (o.verify_step_equilibrium) {
           // the equilibrium at the step's final state and rates (E is the
           // last evaluation, before a last small accepted correction)
-          const StepEval<N> V = M.eval(s, h, rate, nullptr);
+          const StepEval<N> V = M.eval(s, h, rate, nullptr, false);  // (a check: the deformation stays)
           if (V.ok) {
             rec.verified_residual = M.norm(V.residual);
             rec.block_residual = M.block_norm(V.residual);
