@@ -482,7 +482,12 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     std::vector<egm::img::Series> series;
     for (auto& [lab, se] : series_map) series.push_back(se);
     egm::img::PlotOptions po;
-    po.title = base.name + ": " + metric;
+    const std::map<std::string, std::string> titles = {{"drain_leakage_l_per_min", "drain leakage"},
+                                                       {"total_power_w", "power loss"},
+                                                       {"h_min_um", "h min"},
+                                                       {"lateral_torque_nm", "lateral torque"}};
+    po.title = base.name + ": " + titles.at(metric) + (st.deformation ? ", elastic" : ", rigid") +
+               (st.thermal ? ", thermal" : ", isothermal");
     po.xlabel = "delivery pressure [bar]";
     po.ylabel = ylabels.at(metric);
     std::string err;
