@@ -143,6 +143,17 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
     xmin = std::min(xmin, v.x); xmax = std::max(xmax, v.x);
     ymin = std::min(ymin, v.y); ymax = std::max(ymax, v.y);
   }
+  // the grooves' bounding boxes: most raster points lie outside them, and a
+  // point-in-polygon test for each was a third of this function's time
+  std::vector<std::array<double, 4>> gbox;
+  for (const Groove& gr : d.bushing.grooves) {
+    std::array<double, 4> b{1e9, -1e9, 1e9, -1e9};
+    for (Vec2 v : gr.polygon_m.pts) {
+      b[0] = std::min(b[0], v.x); b[1] = std::max(b[1], v.x);
+      b[2] = std::min(b[2], v.y); b[3] = std::max(b[3], v.y);
+    }
+    gbox.push_back(b);
+  }
   const Gear& g = pair.gear();
   const double R = g.tip_radius();
   const double step = R / 120;
@@ -166,8 +177,11 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
         p = sg.bp[space_gear].patch_pa[sg.gg[space_gear]->space_patch(space_k)];
       } else {
         int groove = -1;
-        for (std::size_t k = 0; k < d.bushing.grooves.size(); ++k)
+        for (std::size_t k = 0; k < d.bushing.grooves.size(); ++k) {
+          const std::array<double, 4>& b = gbox[k];
+          if (x < b[0] || x > b[1] || y < b[2] || y > b[3]) continue;
           if (d.bushing.grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
+        }
         if (groove < 0) continue;  // film (material) or no load
         if (!material && !out.contains(pb)) continue;
         p = sg.bp[0].patch_pa[sg.gg[0]->groove_patch(groove)];
