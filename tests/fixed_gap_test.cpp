@@ -283,3 +283,61 @@ TEST(FixedGap, JfoRowUpdatesMatchRefactorisation) {
   EXPECT_LE(dp, 1e-9 * pmax);
   EXPECT_LE(dth, 1e-9);
 }
+
+// The march warm-starts every JFO solve from the previous solution of its
+// step (pressure and film fraction); the solve then skips its full-film
+// start. A warm start from a nearby gap must land on the cold solution of the
+// new gap: the same cavity, pressure and film fraction within 1e-5 of the
+// peak and of theta (measured 1.3e-6 / 2e-6: the two solves build their
+// Kirchhoff tables over different pressure ranges, from their starts' peaks,
+// and the tables' interpolation differs at that level), the discrete mass
+// balance within the Newton tolerance, and in fewer Newton steps, at the
+// default grid and at 4x the cells (26.6k unknowns).
+TEST(FixedGap, JfoWarmStartLandsOnTheColdSolution) {
+  const Design d = load_design(kDesigns + "case1a.toml");
+  const GearPair pair(d.gears);
+  const auto op = op_at(120, 300);
+  for (int refine : {0, 1}) {
+    GridOptions go;
+    go.refine = refine;
+    const GapGrid gg = build_gap_grid(d, pair, 0, 0.0, go);
+    const BoundaryPressures bp = boundary_pressures(d, pair, gg, op);
+    BushingState s0, s1;
+    s0.h0_m = 0.8e-6; s0.h1_m = 6e-6; s0.h2_m = 3e-6;
+    s1 = s0;
+    s1.h0_m = 0.85e-6; s1.h2_m = 2.9e-6;
+    FilmOptions o;
+    o.cavitation = CavitationModel::MassConserving;
+    const FilmSolution prev = solve_film(make_gap_film_problem(d, pair, gg, bp, s0, op), o);
+    const FilmProblem pr = make_gap_film_problem(d, pair, gg, bp, s1, op);
+    FilmProblem warm_pr = pr;
+    warm_pr.initial_pressure_pa = prev.p_pa;
+    warm_pr.initial_theta = prev.theta;
+    const FilmSolution cold = solve_film(pr, o), warm = solve_film(warm_pr, o);
+    ASSERT_TRUE(prev.summary.ok()) << prev.summary.BriefReport();
+    ASSERT_TRUE(cold.summary.ok()) << cold.summary.BriefReport();
+    ASSERT_TRUE(warm.summary.ok()) << warm.summary.BriefReport();
+    double pmax = 0, dp = 0, dth = 0;
+    for (std::size_t c = 0; c < cold.p_pa.size(); ++c) {
+      if (pr.cell_patch[c] != kFilmCell) continue;
+      pmax = std::max(pmax, std::abs(cold.p_pa[c]));
+      dp = std::max(dp, std::abs(warm.p_pa[c] - cold.p_pa[c]));
+      dth = std::max(dth, std::abs(warm.theta[c] - cold.theta[c]));
+    }
+    double fl = 0;
+    for (double m : cold.patch_mass_flow_kg_per_s) fl += std::abs(m);
+    std::printf("[refine %d] warm start: %d vs %d Newton steps, %d vs %d cavitated cells; p %.2e of the peak, theta %.2e; "
+                "net mass error %.1e / %.1e of the patch flows\n",
+                refine, warm.summary.newton_iterations, cold.summary.newton_iterations, warm.summary.cavitated_cells,
+                cold.summary.cavitated_cells, dp / pmax, dth, warm.net_mass_error_kg_per_s / fl, cold.net_mass_error_kg_per_s / fl);
+    EXPECT_EQ(warm.summary.cavitated_cells, cold.summary.cavitated_cells);
+    EXPECT_LT(warm.summary.newton_iterations, cold.summary.newton_iterations);
+    EXPECT_LT(dp, 1e-5 * pmax);
+    EXPECT_LT(dth, 1e-5);
+    double flow = 0;
+    for (double m : cold.patch_mass_flow_kg_per_s) flow += std::abs(m);
+    // within the Newton tolerance (1e-9 of the flow per cell; measured 8e-10
+    // warm, where the cold solve happened to stop at 4e-15)
+    EXPECT_LT(std::abs(warm.net_mass_error_kg_per_s), 1e-8 * flow);
+  }
+}
