@@ -25,7 +25,7 @@ bool ModelOptions::IsValid(std::string* e) const {
   if (max_periods < 1) return bad("max_periods must be >= 1");
   if (!(periodic_tolerance > 0)) return bad("periodic_tolerance must be > 0");
   if (max_step_iterations < 1) return bad("max_step_iterations must be >= 1");
-  if (max_ehd_iterations < 0) return bad("max_ehd_iterations must be >= 0");
+  if (max_ehd_iterations < 1) return bad("max_ehd_iterations must be >= 1");
   if (!(step_tolerance > 0)) return bad("step_tolerance must be > 0");
   if (!(initial_gap_m > 0)) return bad("initial_gap_m must be > 0");
   // (h0, h1, h2 are the plane's heights at T0, T1, T2, which may lie off the
@@ -68,6 +68,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kAcceptCorrection = 1e-3;
 // differences kept by the Anderson acceleration of the EHD update (Marcher::eval)
 constexpr int kEhdAndersonDepth = 5;
+// largest Anderson update, in multiples of the residual's max norm
+constexpr double kEhdMaxExtrapolation = 10.0;
 // half-way retreats of the EHD update after a failed evaluation, per implicit step
 constexpr int kEhdRetreats = 4;
 // halvings of a Newton correction of an implicit step whose evaluation failed
@@ -530,8 +532,17 @@ class Marcher {
           dF(k, i) = f1[q] - f0[q];
         }
       }
-      const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(dF);
-      if (qr.rank() == m) next -= (dX + b * dF) * qr.solve(fv);
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
+      qr.setThreshold(1e-8);  // nearly collinear residual differences count as dependent
+      qr.compute(dF);
+      if (qr.rank() == m) {
+        const Eigen::VectorXd accelerated = next - (dX + b * dF) * qr.solve(fv);
+        // an extrapolation far beyond the residual is not trusted
+        if ((accelerated - xv).lpNorm<Eigen::Infinity>() <= kEhdMaxExtrapolation * fv.lpNorm<Eigen::Infinity>())
+          next = accelerated;
+      } else {
+        H = EhdHistory{};  // a degenerate history: start it again from this iterate
+      }
     }
     H.x.push_back(std::move(x));
     H.f.push_back(std::move(res_u));
@@ -650,6 +661,13 @@ class Marcher {
     // both the balance and u hold.
     reset_ehd_relaxation(step);
     const bool ehd = o_.deformation && o_.elastic;
+    // a failed step leaves the deformation it started from (its retries as
+    // substeps start there, not from an iterate that failed)
+    const std::array<std::vector<double>, 2> u_entry = ehd ? u_[step] : std::array<std::vector<double>, 2>{};
+    auto fail = [&]() {
+      if (ehd) u_[step] = u_entry;
+      return false;
+    };
     int newton = 0, updates = 0, retreats = 0, backtracks = 0;
     Vec last_dh = Vec::Zero();  // the last Newton correction (zero after an EHD update)
     for (int it = 0;; ++it) {
@@ -668,7 +686,7 @@ class Marcher {
         }
         if (updates > 0 && retreats < kEhdRetreats && retreat_deformation(step)) { ++retreats; newton = 0; continue; }
         *msg = E.message;
-        return false;
+        return fail();
       }
       const bool balanced = norm(E.residual) <= o_.step_tolerance;
       const bool settled = !ehd || E.deformation_change <= o_.ehd_tolerance_m;
@@ -712,7 +730,7 @@ class Marcher {
       std::snprintf(b, sizeof b, "step at %.2f deg did not reach equilibrium in %d iterations (residual %.2e)",
                     geometry(step).phi * 180 / kPi, o_.max_step_iterations, norm(E.residual));
     *msg = b;
-    return false;
+    return fail();
   }
 
   // Energy equation of both gears' films of an evaluated step (PHYSICS.md §10).
@@ -910,6 +928,10 @@ class Marcher {
   // converge where the update closed a corner of the gap): go half way back
   // to the last deformation that evaluated, and restart the acceleration
   // from there. False once there is nothing to go back to.
+  // Back to the deformation before the last update (the last one evaluated).
+  void undo_deformation_update(int step) {
+    if (!u_good_[step][0].empty()) u_[step] = u_good_[step];
+  }
   bool retreat_deformation(int step) {
     if (u_good_[step][0].empty()) return false;
     for (int g = 0; g < 2; ++g)
@@ -1133,18 +1155,29 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       // start from the nearest settling step's, turned with the gear: a
       // bushing bent open by ~10 um lets the rigid plane settle below zero at
       // a corner, and a step marched from an undeformed face would find its
-      // gap closed there.
+      // gap closed there. With the thermal model on, the quasi-static
+      // thermal pass above has already given each step one relaxed update
+      // from its undeformed face (its evaluations relax u); those steps keep
+      // it: handing them the neighbour's deformation instead was measured
+      // slower to a periodic state (Case 1B 100 bar 1000 rpm TEHD: 8 periods
+      // against 5; 200 bar 2000 rpm: not periodic in 25 against 12). Steps
+      // that pass left without one (a thermal failure stops it) are handed
+      // over here.
       for (int s = 0; s < nsteps; ++s) {
         if ((s + 1) % stride == 0 || M.has_deformation(s)) continue;
         const int above = std::min(nsteps - 1, (s / stride + 1) * stride - 1), below = s - 1;
         M.copy_deformation(s, below >= 0 && M.has_deformation(below) ? below : above);
         M.reset_ehd_relaxation(s);
+        bool pending = false;  // the last update has not been evaluated
         for (int it = 0; it < 8; ++it) {  // (h held: the Anderson map is u's alone)
           const StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr, false);
           if (!Es.ok && M.retreat_deformation(s)) continue;
+          pending = false;
           if (!Es.ok || Es.deformation_change <= o.ehd_tolerance_m) break;
           M.accelerate_deformation(s, Es.u_new);
+          pending = true;
         }
+        if (pending) M.undo_deformation_update(s);  // march from the last deformation that evaluated
       }
     }
     h_start = h;
