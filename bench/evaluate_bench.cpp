@@ -59,20 +59,18 @@ BENCHMARK(BM_FullEvaluation)
     ->Args({0, 1, 200, 2000})->Args({1, 1, 200, 2000})
     ->ArgNames({"thermal", "jfo", "bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
 
-// The thermal evaluation with the thermal deformation of bushing and gears
-// (default FE resolution, influence matrices from the cache; the first run
-// builds them, outside the timing), elastically rigid: Case 1B.
-void BM_ThermalDeformationEvaluation(benchmark::State& st) {
-  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+// Case 1B's FE influence matrices at the default resolution, from the cache
+// (the first run builds them, outside the timing); null after a skip.
+std::shared_ptr<const egm::DeformationModel> case1b_deformation(benchmark::State& st, const egm::Design& d) {
   egm::StructureOptions so;
   so.cache_dir = egm::default_structure_cache_dir();
   auto model = std::make_shared<egm::DeformationModel>(d, so);
-  if (!model->ok()) { st.SkipWithError(model->report().c_str()); return; }
-  egm::ModelOptions o;
-  o.film.cavitation = st.range(2) ? egm::CavitationModel::MassConserving : egm::CavitationModel::None;
-  o.deformation = model;
-  o.elastic = false;
+  if (!model->ok()) { st.SkipWithError(model->report().c_str()); return nullptr; }
+  return model;
+}
+// The timed evaluations at (range(0) bar, range(1) rpm), skipped unless the
+// last converged; the counters every deformation benchmark reports.
+egm::Result timed_deformation_evaluation(benchmark::State& st, const egm::Design& d, const egm::ModelOptions& o) {
   egm::Result r;
   for (auto _ : st) {
     r = egm::evaluate(d, op_at(static_cast<double>(st.range(0)), static_cast<double>(st.range(1))), o);
@@ -80,14 +78,28 @@ void BM_ThermalDeformationEvaluation(benchmark::State& st) {
     benchmark::DoNotOptimize(power);
   }
   if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
-  const egm::Metrics& m = r.metrics;
   st.counters["periods"] = r.periods;
   st.counters["film_solves"] = r.film_solves;
-  st.counters["P_W"] = m.total_power_w;
-  st.counters["hmin_um"] = m.h_min_m * 1e6;
-  st.counters["uT_min_um"] = m.thermal_deformation_min_m * 1e6;
-  st.counters["uT_max_um"] = m.thermal_deformation_max_m * 1e6;
+  st.counters["P_W"] = r.metrics.total_power_w;
+  st.counters["hmin_um"] = r.metrics.h_min_m * 1e6;
   st.counters["peak_rss_MB"] = peak_rss_mb();
+  return r;
+}
+
+// The thermal evaluation with the thermal deformation of bushing and gears
+// (default FE resolution, influence matrices from the cache; the first run
+// builds them, outside the timing), elastically rigid: Case 1B.
+void BM_ThermalDeformationEvaluation(benchmark::State& st) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  egm::ModelOptions o;
+  o.film.cavitation = st.range(2) ? egm::CavitationModel::MassConserving : egm::CavitationModel::None;
+  o.deformation = case1b_deformation(st, d);
+  if (!o.deformation) return;
+  o.elastic = false;
+  const egm::Result r = timed_deformation_evaluation(st, d, o);
+  st.counters["uT_min_um"] = r.metrics.thermal_deformation_min_m * 1e6;
+  st.counters["uT_max_um"] = r.metrics.thermal_deformation_max_m * 1e6;
 }
 BENCHMARK(BM_ThermalDeformationEvaluation)->Args({100, 1000, 0})->Args({100, 1000, 1})->ArgNames({"bar", "rpm", "jfo"})->Unit(benchmark::kSecond)->Iterations(1);
 
@@ -97,30 +109,15 @@ BENCHMARK(BM_ThermalDeformationEvaluation)->Args({100, 1000, 0})->Args({100, 100
 void BM_ElasticEvaluation(benchmark::State& st) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
-  egm::StructureOptions so;
-  so.cache_dir = egm::default_structure_cache_dir();
-  auto model = std::make_shared<egm::DeformationModel>(d, so);
-  if (!model->ok()) { st.SkipWithError(model->report().c_str()); return; }
   egm::ModelOptions o;
   o.thermal = false;
   o.film.cavitation = egm::CavitationModel::MassConserving;
-  o.deformation = model;
+  o.deformation = case1b_deformation(st, d);
+  if (!o.deformation) return;
   o.elastic = true;
   o.thermal_deformation = false;
-  egm::Result r;
-  for (auto _ : st) {
-    r = egm::evaluate(d, op_at(static_cast<double>(st.range(0)), static_cast<double>(st.range(1))), o);
-    const double power = r.metrics.total_power_w;
-    benchmark::DoNotOptimize(power);
-  }
-  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
-  const egm::Metrics& m = r.metrics;
-  st.counters["periods"] = r.periods;
-  st.counters["film_solves"] = r.film_solves;
-  st.counters["P_W"] = m.total_power_w;
-  st.counters["hmin_um"] = m.h_min_m * 1e6;
-  st.counters["u_max_um"] = m.elastic_deformation_max_m * 1e6;
-  st.counters["peak_rss_MB"] = peak_rss_mb();
+  const egm::Result r = timed_deformation_evaluation(st, d, o);
+  st.counters["u_max_um"] = r.metrics.elastic_deformation_max_m * 1e6;
 }
 BENCHMARK(BM_ElasticEvaluation)->Args({100, 1000})->Args({200, 2000})->ArgNames({"bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
 

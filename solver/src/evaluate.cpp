@@ -659,7 +659,7 @@ class Marcher {
     // Newton on h at the current deformation u; once h is in equilibrium
     // there, u moves (accelerate_deformation) and Newton resumes. Done when
     // both the balance and u hold.
-    reset_ehd_relaxation(step);
+    reset_ehd_acceleration(step);
     const bool ehd = o_.deformation && o_.elastic;
     // a failed step leaves the deformation it started from (its retries as
     // substeps start there, not from an iterate that failed)
@@ -871,6 +871,12 @@ class Marcher {
     return change;
   }
   const std::vector<std::array<std::vector<double>, 2>>& thermal_deformation_field() const { return uT_; }
+  // The gear-grid cells gear g turns through in `steps` march steps (signed
+  // with its rotation): how far a bushing-fixed field moves in its frame.
+  int turn_cells(int g, const StructuredGrid& G, int steps) const {
+    const int cps = G.n_eta / pair_.gear().teeth() / o_.steps_per_period;
+    return (pair_.angular_velocity(g, 1.0) > 0 ? 1 : -1) * steps * cps;
+  }
   // Step `to`'s temperature from step `from`'s, turned with the gear: a
   // bushing-fixed field seen from the gear frame moves against the rotation
   // by the cells the gear turns between the two steps.
@@ -880,8 +886,7 @@ class Marcher {
       const StructuredGrid& G = gt.grid;
       const std::vector<double>& src = T_[from][g];
       if (src.size() != static_cast<std::size_t>(G.cells())) continue;
-      const int cps = G.n_eta / pair_.gear().teeth() / o_.steps_per_period;
-      const int shift = (pair_.angular_velocity(g, 1.0) > 0 ? 1 : -1) * (to - from) * cps;
+      const int shift = turn_cells(g, G, to - from);
       std::vector<double>& dst = T_[to][g];
       dst.assign(G.cells(), op_.temperature_k);
       for (int j = 0; j < G.n_eta; ++j)
@@ -904,8 +909,7 @@ class Marcher {
       const StructuredGrid& G = gt.grid;
       const std::vector<double>& src = u_[from][g];
       if (src.size() != static_cast<std::size_t>(G.cells())) continue;
-      const int cps = G.n_eta / pair_.gear().teeth() / o_.steps_per_period;
-      const int shift = (pair_.angular_velocity(g, 1.0) > 0 ? 1 : -1) * (to - from) * cps;
+      const int shift = turn_cells(g, G, to - from);
       std::vector<double>& dst = u_[to][g];
       dst.assign(G.cells(), 0.0);
       for (int j = 0; j < G.n_eta; ++j)
@@ -940,7 +944,7 @@ class Marcher {
     return true;
   }
   // a new iteration (an implicit step, a settling) starts its EHD relaxation afresh
-  void reset_ehd_relaxation(int step) {
+  void reset_ehd_acceleration(int step) {
     ehd_history_[step] = EhdHistory{};
     for (auto& v : u_good_[step]) v.clear();
   }
@@ -1167,7 +1171,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         if ((s + 1) % stride == 0 || M.has_deformation(s)) continue;
         const int above = std::min(nsteps - 1, (s / stride + 1) * stride - 1), below = s - 1;
         M.copy_deformation(s, below >= 0 && M.has_deformation(below) ? below : above);
-        M.reset_ehd_relaxation(s);
+        M.reset_ehd_acceleration(s);
         bool pending = false;  // the last update has not been evaluated
         for (int it = 0; it < 8; ++it) {  // (h held: the Anderson map is u's alone)
           const StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr, false);

@@ -109,6 +109,22 @@ std::unique_ptr<ContactLaw> design_contact_law(const Design& d) {
   return make_contact_law(cp);
 }
 
+namespace {
+// Asperity contact over a gear's film cells at its current gap.
+ContactField gear_contact(const Design& d, const GearGapResult& G, const ContactLaw& law) {
+  const StructuredGrid& SG = G.gap->grid;
+  std::vector<char> inc(SG.cells());
+  std::vector<double> area(SG.cells());
+  for (int c = 0; c < SG.cells(); ++c) {
+    inc[c] = G.problem.cell_patch[c] == kFilmCell;
+    area[c] = G.problem.film_area(c);
+  }
+  return contact_field(SG, inc, area, G.problem.h_m, G.problem.u_xi_m_per_s, G.problem.u_eta_m_per_s, law,
+                       d.contact.friction_coefficient);
+}
+}  // namespace
+
+
 FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op, const BushingState& s,
                                   double phi, const FixedGapOptions& opt) {
   const GearPair pair(d.gears);
@@ -151,15 +167,7 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
       const GearGapResult& G = R.gears[g];
       load[g] = G.film.p_pa;
       if (!law) continue;
-      const StructuredGrid& SG = G.gap->grid;
-      std::vector<char> inc(SG.cells());
-      std::vector<double> area(SG.cells());
-      for (int c = 0; c < SG.cells(); ++c) {
-        inc[c] = G.problem.cell_patch[c] == kFilmCell;
-        area[c] = G.problem.film_area(c);
-      }
-      const ContactField cf = contact_field(SG, inc, area, G.problem.h_m, G.problem.u_xi_m_per_s,
-                                            G.problem.u_eta_m_per_s, *law, d.contact.friction_coefficient);
+      const ContactField cf = gear_contact(d, G, *law);
       for (std::size_t c = 0; c < load[g].size() && c < cf.pressure_pa.size(); ++c) load[g][c] += cf.pressure_pa[c];
     }
     opt.deformation->displacement(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()}, {&load[0], &load[1]}, op, un);
@@ -188,18 +196,7 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
   bool thermal_ok = true;
   for (int g = 0; g < 2; ++g) {
     GearGapResult& G = R.gears[g];
-    ContactField cf;
-    if (law) {
-      const StructuredGrid& SG = G.gap->grid;
-      std::vector<char> inc(SG.cells());
-      std::vector<double> area(SG.cells());
-      for (int c = 0; c < SG.cells(); ++c) {
-        inc[c] = G.problem.cell_patch[c] == kFilmCell;
-        area[c] = G.problem.film_area(c);
-      }
-      cf = contact_field(SG, inc, area, G.problem.h_m, G.problem.u_xi_m_per_s, G.problem.u_eta_m_per_s, *law,
-                         d.contact.friction_coefficient);
-    }
+    const ContactField cf = law ? gear_contact(d, G, *law) : ContactField{};
     const ThermalProblem tp = make_gap_thermal_problem(d, op, G.problem, G.film, opt.film,
                                                        law ? &cf.heat_w_per_m2 : nullptr, opt.thermal_options);
     G.thermal = solve_film_temperature(tp, opt.thermal_options);
@@ -265,18 +262,7 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
       R.message += std::string(g == 0 ? "drive" : "driven") + " gear: " + G.film.summary.BriefReport() + "; ";
     }
     summarize_gear_gap(pair, op, opt.film, G);
-    const std::shared_ptr<GapGrid> gg = std::const_pointer_cast<GapGrid>(G.gap);
-    if (law) {
-      const StructuredGrid& SG = gg->grid;
-      std::vector<char> inc(SG.cells());
-      std::vector<double> area(SG.cells());
-      for (int c = 0; c < SG.cells(); ++c) {
-        inc[c] = G.problem.cell_patch[c] == kFilmCell;
-        area[c] = G.problem.film_area(c);
-      }
-      G.contact = contact_field(SG, inc, area, G.problem.h_m, G.problem.u_xi_m_per_s, G.problem.u_eta_m_per_s, *law,
-                                d.contact.friction_coefficient);
-    }
+    if (law) G.contact = gear_contact(d, G, *law);
   }
   combine_gears(R);
   double fa = 0, fx = 0, fy = 0, carea = 0, film_area = 0;
