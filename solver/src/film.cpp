@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -566,8 +567,16 @@ std::uint64_t pattern_key(const Discretization& D) {
 // lagged (updated after each step). Returns false with a message if not converged.
 struct JfoResult { bool converged = false; int iterations = 0, row_updates = 0; std::string message; };
 
+// b -> x with x = J^-1 b for a kept Jacobian J; false on failure (err says why)
+using LinearSolve = std::function<bool(const Eigen::VectorXd& b, Eigen::VectorXd& x, std::string* err)>;
+
+// with_jacobian (may be null): called once on convergence, after x and theta
+// hold the solution, with the solve of the final Newton system's Jacobian
+// (the cavity set of the solution, the final density): the linearisation of
+// the complementarity problem at fixed cavity set, for the linear responses.
 JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTable& table, const FilmOptions& o,
-                    std::vector<double>& rho, Eigen::VectorXd& x, std::vector<double>& theta) {
+                    std::vector<double>& rho, Eigen::VectorXd& x, std::vector<double>& theta,
+                    const std::function<void(const LinearSolve&)>* with_jacobian) {
   JfoResult res;
   const int nu = static_cast<int>(D.cell_of.size());
   const double T = pr.temperature_k;
@@ -693,13 +702,46 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const int* perm = static_cast<const int*>(F->Perm);
     for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
   };
+  // J out = b with the kept factorisations of the current cavity set
+  auto kept_solve = [&](const Eigen::VectorXd& b, Eigen::VectorXd& out) {
+    if (kept == Kept::Lu) { out = lu.solve(b); return; }
+    Eigen::VectorXd rF = b;
+    for (int u : cav_cells) rF[u] = 0;
+    const Eigen::VectorXd y = chol.solve(rF);
+    if (kept == Kept::Full) { out = y; return; }
+    Eigen::VectorXd rc(nc);
+    for (int k = 0; k < nc; ++k) rc[k] = b[cav_cells[k]];
+    rc -= JCF * y;
+    Eigen::VectorXd dC;
+    if (cc_upwind) {
+      cc_solve(rc);
+      Eigen::VectorXd ez(K.size());
+      for (std::size_t k = 0; k < K.size(); ++k) ez[k] = rc[cidx[K[k]]];
+      dC = rc;
+      if (!K.empty()) dC += wood_G * wood_lu.solve(ez);
+    } else {
+      dC = slu.solve(rc);
+    }
+    if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
+      Eigen::VectorXd dK(K.size());
+      for (std::size_t k = 0; k < K.size(); ++k) dK[k] = dC[cidx[K[k]]];
+      rF -= JFC * dK;
+      out = chol.solve(rF);
+    } else {
+      out = y;
+    }
+    for (int k = 0; k < nc; ++k) out[cav_cells[k]] = dC[k];
+  };
   int crawl = 0;              // consecutive steps that only turned cavity cells full
   std::vector<int> upwind;    // built when first needed
   for (int it = 0; it < o.max_newton_iterations; ++it) {
     res.iterations = it + 1;
     eval(phi, R, true);
     const double rn = R.lpNorm<Eigen::Infinity>() / scale;
-    if (rn <= o.newton_tolerance) { res.converged = true; break; }
+    // Converged. With a Jacobian wanted, the factorisations are first brought
+    // to the solution's cavity set (below; usually that of the last step).
+    const bool done = rn <= o.newton_tolerance;
+    if (done && !with_jacobian) { res.converged = true; break; }
     // full-film (F) and cavity (C) cells
     nc = 0;
     cav_cells.clear();
@@ -915,40 +957,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         kept = Kept::Schur;
       }
     }
-    if (kept == Kept::Lu) {
-      const Eigen::VectorXd mr = -R;
-      step = lu.solve(mr);
-    } else {
-      Eigen::VectorXd rF = -R;
-      for (int u : cav_cells) rF[u] = 0;
-      const Eigen::VectorXd y = chol.solve(rF);
-      if (kept == Kept::Full) {
-        step = y;
-      } else {
-        Eigen::VectorXd rc(nc);
-        for (int k = 0; k < nc; ++k) rc[k] = -R[cav_cells[k]];
-        rc -= JCF * y;
-        Eigen::VectorXd dC;
-        if (cc_upwind) {
-          cc_solve(rc);
-          Eigen::VectorXd ez(K.size());
-          for (std::size_t k = 0; k < K.size(); ++k) ez[k] = rc[cidx[K[k]]];
-          dC = rc;
-          if (!K.empty()) dC += wood_G * wood_lu.solve(ez);
-        } else {
-          dC = slu.solve(rc);
-        }
-        if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
-          Eigen::VectorXd dK(K.size());
-          for (std::size_t k = 0; k < K.size(); ++k) dK[k] = dC[cidx[K[k]]];
-          rF -= JFC * dK;
-          step = chol.solve(rF);
-        } else {
-          step = y;
-        }
-        for (int k = 0; k < nc; ++k) step[cav_cells[k]] = dC[k];
-      }
-    }
+    if (done) { res.converged = true; break; }
+    kept_solve(-R, step);
     // Full steps (a primal-dual active-set iteration, which converges in a few
     // steps for such piecewise-linear complementarity systems); after
     // kUndamped iterations without convergence, backtracking on ||R||_2 as a
@@ -1020,6 +1030,12 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   if (res.converged && tmin < -1e-8) {
     res.converged = false;
     res.message = "JFO: negative film fraction " + std::to_string(tmin) + " (starved film?)";
+  }
+  if (res.converged && with_jacobian) {
+    (*with_jacobian)([&](const Eigen::VectorXd& b, Eigen::VectorXd& out, std::string*) {
+      kept_solve(b, out);
+      return out.allFinite();
+    });
   }
   return res;
 }
@@ -1290,58 +1306,39 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
     }
   }
   std::vector<double> theta(G.cells(), 1.0);
-  if (converged && o.cavitation == CavitationModel::MassConserving) {
-    const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta);
-    if (!jr.converged && warm) {  // retry from the full-film solution
-      FilmProblem cold = pr;
-      cold.initial_pressure_pa.clear();
-      FilmSolution retry = solve_film_impl(cold, o, modes, gap_modes);
-      retry.summary.wall_time_in_seconds = seconds_since(t0);
-      return retry;
-    }
-    if (jr.converged) {
-      // A peak beyond the Kirchhoff table (linear beyond its end, where
-      // Psi is not) is solved again from this solution with the table
-      // widened to it (as the full-film iteration does).
-      double p_top = 0;
-      for (int u = 0; u < nu; ++u) p_top = std::max(p_top, table.p(x[u]));
-      if (p_top > table.p_hi() && p_top <= kMaxFilmPressure_Pa) {
-        FilmProblem again = pr;
-        again.initial_theta = theta;
-        again.initial_pressure_pa.assign(G.cells(), 0.0);
-        for (int u = 0; u < nu; ++u) again.initial_pressure_pa[D.cell_of[u]] = table.p(x[u]);
-        FilmSolution widened = solve_film_impl(again, o, modes, gap_modes);
-        widened.summary.wall_time_in_seconds = seconds_since(t0);
-        return widened;
-      }
-    }
-    sum.newton_iterations = jr.iterations;
-    sum.jfo_row_updates = jr.row_updates;
-    if (!jr.converged) { converged = false; sum.message = jr.message; }
-    for (int u = 0; u < nu; ++u) S.p_pa[D.cell_of[u]] = table.p(x[u]);
-  }
-  std::vector<double> mu_over_rho;  // dp/dPsi per unknown, for the linear responses
-  if ((modes || gap_modes) && converged) {
-    mu_over_rho.resize(nu);
-    for (int u = 0; u < nu; ++u) mu_over_rho[u] = 1.0 / table.slope_at(S.p_pa[D.cell_of[u]]);
-  }
-  if (modes && converged) {  // linear responses to the squeeze modes, same factorisation
+  // The linear responses of the converged film to the squeeze and gap modes
+  // (the implicit step's Jacobian), by `solve` with the Jacobian of the
+  // solution's equations: the full-film system's, or with JFO the
+  // complementarity system's at the solution's cavity set (dp = 0 in the
+  // cavity, where theta takes the change; the full-film system instead lets
+  // those cells' pressures move, and the stiffness of a cavitating film was
+  // then off by enough to cost the period-map Newton a march period).
+  bool responses_done = false, responses_failed = false;
+  auto responses = [&](const LinearSolve& solve) {
+    responses_done = true;
+    S.squeeze_response_pa.clear();
+    S.gap_response_pa.clear();
+    std::vector<double> mu_over_rho(nu);  // dp/dPsi per unknown
+    for (int u = 0; u < nu; ++u) mu_over_rho[u] = 1.0 / table.slope_at(table.p(x[u]));
+  if (modes) {  // linear responses to the squeeze modes, same factorisation
     Eigen::VectorXd bm(nu), xm;
     for (const auto& mode : *modes) {
       if (mode.size() != static_cast<std::size_t>(G.cells())) {
         sum.status = SolveStatus::InvalidInput;
+        responses_failed = true;
         sum.message = "squeeze mode has the wrong size";
-        return S;
+        return;
       }
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
         bm[u] = -rho[c] * D.coef[c].phic * mode[c] * pr.film_area(c) * theta[c];
       }
       xm.resize(0);
-      if (!solver->solve(bm, xm, &sum.linear_iterations, &err)) {
+      if (!solve(bm, xm, &err)) {
         sum.status = SolveStatus::LinearSolverFailed;
+        responses_failed = true;
         sum.message = err;
-        return S;
+        return;
       }
       std::vector<double> dp(G.cells(), 0.0);
       for (int u = 0; u < nu; ++u) {
@@ -1352,15 +1349,16 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       S.squeeze_response_pa.push_back(std::move(dp));
     }
   }
-  if (gap_modes && converged) {
+  if (gap_modes) {
     // d(residual)/dh . mode, from the face and cell coefficient derivatives;
     // then A dPsi = -that (the same factorisation) and dp = (mu/rho) dPsi.
     Eigen::VectorXd r(nu), xm;
     for (const auto& mode : *gap_modes) {
       if (mode.size() != static_cast<std::size_t>(G.cells())) {
         sum.status = SolveStatus::InvalidInput;
+        responses_failed = true;
         sum.message = "gap mode has the wrong size";
-        return S;
+        return;
       }
       r.setZero();
       for (const InteriorFace& f : D.inner) {
@@ -1391,10 +1389,11 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       }
       const Eigen::VectorXd rhs = -r;
       xm.resize(0);
-      if (!solver->solve(rhs, xm, &sum.linear_iterations, &err)) {
+      if (!solve(rhs, xm, &err)) {
         sum.status = SolveStatus::LinearSolverFailed;
+        responses_failed = true;
         sum.message = err;
-        return S;
+        return;
       }
       std::vector<double> dp(G.cells(), 0.0);
       for (int u = 0; u < nu; ++u) {
@@ -1405,6 +1404,43 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       S.gap_response_pa.push_back(std::move(dp));
     }
   }
+  };
+  if (converged && o.cavitation == CavitationModel::MassConserving) {
+    const std::function<void(const LinearSolve&)> hook = responses;
+    const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta, (modes || gap_modes) ? &hook : nullptr);
+    if (!jr.converged && warm) {  // retry from the full-film solution
+      FilmProblem cold = pr;
+      cold.initial_pressure_pa.clear();
+      FilmSolution retry = solve_film_impl(cold, o, modes, gap_modes);
+      retry.summary.wall_time_in_seconds = seconds_since(t0);
+      return retry;
+    }
+    if (jr.converged) {
+      // A peak beyond the Kirchhoff table (linear beyond its end, where
+      // Psi is not) is solved again from this solution with the table
+      // widened to it (as the full-film iteration does).
+      double p_top = 0;
+      for (int u = 0; u < nu; ++u) p_top = std::max(p_top, table.p(x[u]));
+      if (p_top > table.p_hi() && p_top <= kMaxFilmPressure_Pa) {
+        FilmProblem again = pr;
+        again.initial_theta = theta;
+        again.initial_pressure_pa.assign(G.cells(), 0.0);
+        for (int u = 0; u < nu; ++u) again.initial_pressure_pa[D.cell_of[u]] = table.p(x[u]);
+        FilmSolution widened = solve_film_impl(again, o, modes, gap_modes);
+        widened.summary.wall_time_in_seconds = seconds_since(t0);
+        return widened;
+      }
+    }
+    sum.newton_iterations = jr.iterations;
+    sum.jfo_row_updates = jr.row_updates;
+    if (!jr.converged) { converged = false; sum.message = jr.message; }
+    for (int u = 0; u < nu; ++u) S.p_pa[D.cell_of[u]] = table.p(x[u]);
+  }
+  if ((modes || gap_modes) && converged && !responses_done)
+    responses([&](const Eigen::VectorXd& rhs_b, Eigen::VectorXd& out, std::string* e) {
+      return solver->solve(rhs_b, out, &sum.linear_iterations, e);
+    });
+  if (responses_failed) return S;
   sum.solve_time_in_seconds = seconds_since(ts);
   S.theta = theta;
   S.cavitated.assign(G.cells(), 0);
