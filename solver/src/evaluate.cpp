@@ -76,6 +76,8 @@ constexpr int kEhdRetreats = 4;
 constexpr int kStepBacktracks = 6;
 // Gaps beyond this are not a lateral lubricating film any more: lift-off.
 constexpr double kLiftOffGap_m = 100e-6;
+// The settling's switch from one step to the period average (relative residual).
+constexpr double kCoarseSettling = 5e-3;
 
 // Contact law tabulated in H = h / sigma (fast; any law behind the interface).
 class ContactTable {
@@ -1036,7 +1038,10 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     Vec accepted_start = Vec::Zero(), accepted_step = Vec::Zero();
     int halvings = 0;
     Vec last_period_G = Vec::Zero();  // h_end - h_start of the last period marched
-    double thermal_omega = std::sqrt(o.thermal_relaxation), last_dT = std::numeric_limits<double>::infinity();
+    double thermal_omega = std::sqrt(o.thermal_relaxation);
+    // the temperature (and thermal shape) fields: how many updates were
+    // applied, and which of them the accepted start's period was marched with
+    int thermal_version = 0, accepted_version = -1, last_version = -1;
     std::vector<double> aitken_r;  // the last period's temperature changes (Aitken)
     bool thermal_frozen = false;
     std::vector<StepRecord> period;
@@ -1059,18 +1064,28 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // after a temperature update the state is near its equilibrium: start
     // with a long pseudo step (Newton-like) instead of the physical settling
     double dtau = round == 0 ? M.period() : 64 * M.period(), last_norm = -1;
+    // The long approach from the uniform start (the clipped steps of the
+    // physical settling) is taken on one step of the period (the last of
+    // the settling set) instead of the average of four: a quarter of the film
+    // solves. Its equilibrium differs from the average's by the load's
+    // fluctuation over the period, so the settling goes on to the average
+    // once one step's residual is below kCoarseSettling (or at once after a
+    // temperature update, which starts near the equilibrium).
+    bool coarse = round == 0 && stride > 1;
     for (int it = 0; it < 60; ++it) {
       Vec Rbar = Vec::Zero();
       Mat Kbar = Mat::Zero(), Cbar = Mat::Zero();
       double hmin = 1e9;
       bool ok = true;
-      for (int s = stride - 1; s < nsteps; s += stride) {
+      const int first = coarse ? nsteps - 1 : stride - 1;
+      const double nset = coarse ? 1.0 : navg;
+      for (int s = first; s < nsteps; s += stride) {
         StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr);
         if (!Es.ok) { ok = false; break; }
         if (o.thermal) settled[s] = Es;
-        Rbar += Es.residual / navg;
-        Kbar += (Es.film_stiffness + Es.contact_stiffness) / navg;
-        Cbar += Es.damping / navg;
+        Rbar += Es.residual / nset;
+        Kbar += (Es.film_stiffness + Es.contact_stiffness) / nset;
+        Cbar += Es.damping / nset;
         hmin = std::min(hmin, Es.gap_min());
       }
       if (!ok) {  // back off towards the last good state with a smaller pseudo step
@@ -1080,6 +1095,12 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       }
       h_start = h;
       const double nrm = M.norm(Rbar);
+      if (coarse && nrm <= kCoarseSettling) {  // on to the period average from here
+        coarse = false;
+        last_norm = -1;
+        --it;
+        continue;
+      }
       if (h.maxCoeff() > kLiftOffGap_m && Rbar[0] > 0) {
         char b[240];
         std::snprintf(b, sizeof b, "no equilibrium: the bushing lifts off (gap beyond %.0f um and the face load still "
@@ -1199,6 +1220,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     }
     for (int per = 0; per < o.max_periods; ++per) {
       res.periods = per + 1;
+      const int march_version = thermal_version;  // the fields this period is marched with
       period.clear();
       const double dt = M.dt();
       Vec hp = h_start;
@@ -1457,12 +1479,15 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       B = monodromy - Mat::Identity();
       // plus the secant condition of the last period-map step (Broyden), which
       // corrects what the linearisation misses along that direction
-      if (per > 0) {
+      // (both periods through the same map: a temperature update between them
+      // would be read as the map's slope)
+      if (per > 0 && march_version == last_version) {
         const Vec ds = h_start - last_start, dG = G - last_G;
         if (ds.squaredNorm() > 0) B += (dG - B * ds) * ds.transpose() / ds.squaredNorm();
       }
       last_start = h_start;
       last_G = G;
+      last_version = march_version;
       // Levenberg-Marquardt-regularised Newton step: along nearly neutral
       // directions of the period map (B ~ 0: the bushing drifts for many
       // periods, e.g. with a low-viscosity fluid) it falls back to a
@@ -1507,11 +1532,11 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           if (den > 0) thermal_omega = std::clamp(-thermal_omega * num / den, 0.5 * o.thermal_relaxation, 1.0);
         }
         aitken_r = std::move(r);
+        ++thermal_version;  // the next period marches through a changed map
         for (int s = 0; s < nsteps; ++s) dT = std::max(dT, M.set_temperature(s, period_T[s], thermal_omega));
         dU = M.update_thermal_deformation(thermal_omega, &res.metrics);
         thermal_frozen = dT <= o.thermal_tolerance_k && dU <= o.thermal_deformation_tolerance_m;
         }
-        last_dT = dT;
         res.metrics.thermal_updates++;
         res.metrics.temperature_change_k = dT;
       }
@@ -1527,8 +1552,9 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       // before accepting a worse start.
       const double gnorm = G.template lpNorm<Eigen::Infinity>();
       last_period_G = G;
-      // (only while the temperatures hold still: their update changes the map)
-      if (gnorm > accepted_gnorm && halvings < 2 && (!o.thermal || last_dT <= o.thermal_tolerance_k)) {
+      // (only if both periods were marched with the same temperatures: an
+      // update changes the map, and the residuals of two maps do not compare)
+      if (gnorm > accepted_gnorm && halvings < 2 && march_version == accepted_version) {
         ++halvings;
         accepted_step *= 0.5;
         h_start = accepted_start + accepted_step;
@@ -1536,6 +1562,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       }
       halvings = 0;
       accepted_gnorm = gnorm;
+      accepted_version = march_version;
       accepted_start = h_start;
       // never much further than the march itself went (a strongly contracting
       // period map makes the step the plain march h_start <- h_end)
