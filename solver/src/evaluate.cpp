@@ -140,7 +140,8 @@ struct StepGeometry {
 // grooves (theirs), on a raster of the bushing face; every point counted once
 // (gear material is film, or groove where a groove covers it; the lens where
 // both tip circles overlap takes the drive gear's space).
-Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometry& sg, const OperatingCondition& op) {
+Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometry& sg, const OperatingCondition& op,
+                        int grid_refine) {
   const Polygon& out = d.bushing.outline_m;
   double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
   for (Vec2 v : out.pts) {
@@ -160,7 +161,13 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
   }
   const Gear& g = pair.gear();
   const double R = g.tip_radius();
-  const double step = R / 120;
+  // A raster of points R / 120 apart, halved with each refinement of the film
+  // grid. Its error (Case 1B, 100 bar, against R / 960): 2-4 N of this load's
+  // ~2830 N, varying from step to step by as much (6e-4 of the balance
+  // force); at 4x the points the period's drain leakage moved by 2.6 %. A
+  // quadtree on the regions' corners at the same cost was 2-3x more
+  // accurate, and missed slivers (tried, not kept).
+  const double step = R / (120 << grid_refine);
   const double dA = step * step;
   Vec3 F = Vec3::Zero();
   for (double y = ymin + 0.5 * step; y < ymax; y += step)
@@ -309,7 +316,7 @@ class Marcher {
       }
       if constexpr (N == 4) sg.mode_b[g].assign(1, std::vector<double>(n, 1.0));  // gap B: uniform
     }
-    sg.ext = external_face_load(d_, pair_, sg, op_);
+    sg.ext = external_face_load(d_, pair_, sg, op_, o_.grid.refine);
     return sg;
   }
 
