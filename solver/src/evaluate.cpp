@@ -170,17 +170,29 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
   const double step = R / (120 << grid_refine);
   const double dA = step * step;
   Vec3 F = Vec3::Zero();
+  // pair.to_gear(k, phi, p) with its rotation computed once (not per point)
+  std::array<Vec2, 2> centre;
+  std::array<double, 2> ca{}, sa{};
+  for (int k = 0; k < 2; ++k) {
+    centre[k] = pair.centre(k);
+    const double a = -pair.frame_angle(k, sg.phi);
+    ca[k] = std::cos(a);
+    sa[k] = std::sin(a);
+  }
+  const double R2 = R * R, rf2 = g.root_radius() * g.root_radius();
   for (double y = ymin + 0.5 * step; y < ymax; y += step)
     for (double x = xmin + 0.5 * step; x < xmax; x += step) {
       const Vec2 pb{x, y};
       bool material = false;
       int space_gear = -1, space_k = -1;
       for (int k = 0; k < 2; ++k) {
-        const Vec2 q = pair.to_gear(k, sg.phi, pb);
-        const double r = q.norm();
-        if (r > R) continue;
+        const double dx = x - centre[k].x, dy = y - centre[k].y;
+        const double r2 = dx * dx + dy * dy;
+        if (r2 > R2) continue;
+        if (r2 <= rf2) { material = true; continue; }  // (Gear::is_material below the root circle)
+        const Vec2 q{ca[k] * dx - sa[k] * dy, sa[k] * dx + ca[k] * dy};
         const double t = std::atan2(q.y, q.x);
-        if (g.is_material(r, t)) material = true;
+        if (g.is_material(std::sqrt(r2), t)) material = true;
         else if (space_gear < 0) { space_gear = k; space_k = g.space_index(t); }
       }
       double p = std::numeric_limits<double>::quiet_NaN();
