@@ -254,6 +254,13 @@ class Marcher {
   using Mat = MatN<N>;
   Marcher(const Design& d, const OperatingCondition& op, const ModelOptions& o)
       : d_(d), op_(op), o_(o), pair_(d.gears), plane_{pair_.centre_distance(), pair_.gear().tip_radius()} {
+    // With elastic deformation the JFO's exact responses made the march
+    // slower (Case 1B 200 bar 2000 rpm isothermal: 1975 film solves against
+    // 1352, 100 bar 1000 rpm: 848 against 572, the same metrics; the period
+    // map's residual stalled near its noise), and with the settling's changes
+    // it could land on the bushing's other equilibrium: the elastic march
+    // keeps the full-film responses, as before.
+    if (o.deformation && o.elastic) o_.film.jfo_exact_responses = false;
     const double sig = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);
     sigma_ = o.film.flow_factors ? sig : 0.0;
     if (o.contact && sig > 0) {
@@ -1089,8 +1096,12 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // solves. Its equilibrium differs from the average's by the load's
     // fluctuation over the period, so the settling goes on to the average
     // once one step's residual is below kCoarseSettling (or at once after a
-    // temperature update, which starts near the equilibrium).
-    bool coarse = round == 0 && stride > 1;
+    // temperature update, which starts near the equilibrium). Not with
+    // elastic deformation: the settling relaxes the deformation of the steps
+    // it evaluates, and the elastic bushing has more than one equilibrium
+    // (Case 1B 100 bar 1000 rpm: 17.2 W with T1 thin, 12.3 W with T2 thin):
+    // settled this way it landed on the other one.
+    bool coarse = round == 0 && stride > 1 && !(o.deformation && o.elastic);
     for (int it = 0; it < 60; ++it) {
       Vec Rbar = Vec::Zero();
       Mat Kbar = Mat::Zero(), Cbar = Mat::Zero();

@@ -1407,7 +1407,8 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   };
   if (converged && o.cavitation == CavitationModel::MassConserving) {
     const std::function<void(const LinearSolve&)> hook = responses;
-    const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta, (modes || gap_modes) ? &hook : nullptr);
+    const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta,
+                                     (modes || gap_modes) && o.jfo_exact_responses ? &hook : nullptr);
     if (!jr.converged && warm) {  // retry from the full-film solution
       FilmProblem cold = pr;
       cold.initial_pressure_pa.clear();

@@ -43,6 +43,10 @@ struct FilmOptions {
   // the full-film block's factorisation is updated row by row (CHOLMOD
   // rowdel/rowadd) instead of recomputed; 0 always refactorises.
   int jfo_row_update_limit = 64;
+  // JFO: the linear responses (squeeze and gap modes) from the
+  // complementarity Jacobian at the solution's cavity set (exact); off: from
+  // the full-film system, which lets the cavity cells' pressures move.
+  bool jfo_exact_responses = true;
   double newton_tolerance = 1e-9;       // max cell mass imbalance / sum of |patch mass flows|
   int max_clamp_iterations = 60;        // Swift-Stieber re-solves
   int max_picard_iterations = 60;       // density (and table) updates
