@@ -69,14 +69,17 @@ std::string DeformationModel::report() const {
   return "bushing: " + bushing_.summary.BriefReport() + "; gear: " + gear_.summary.BriefReport();
 }
 
-void DeformationModel::displacement(const Design& d, const GearPair& pair, const std::array<const GapGrid*, 2>& grids,
-                                    const std::array<const std::vector<double>*, 2>& p_cells,
-                                    const OperatingCondition& op, std::array<std::vector<double>, 2>& u) const {
+PanelLoads DeformationModel::panel_loads(const Design& d, const GearPair& pair,
+                                         const std::array<const GapGrid*, 2>& grids,
+                                         const std::array<const std::vector<double>*, 2>& p_cells,
+                                         const OperatingCondition& op) const {
   constexpr int kSub = 3;  // sample points per panel side
   const double pc = op.case_pressure_pa;
+  PanelLoads L;
   // Bushing face: mean gauge pressure over each face panel.
   const PanelGrid& F = bushing_.face;
-  Eigen::VectorXd pf = Eigen::VectorXd::Zero(F.panels());
+  Eigen::VectorXd& pf = L.bushing_face_pa;
+  pf = Eigen::VectorXd::Zero(F.panels());
   for (int k = 0; k < F.panels(); ++k) {
     double sum = 0;
     int n = 0;
@@ -104,17 +107,14 @@ void DeformationModel::displacement(const Design& d, const GearPair& pair, const
       }
     pf[k] = sum / n;
   }
-  const Eigen::VectorXd pb = back_load_pa_per_pa_hp_ * (op.outlet_pressure_pa - pc) +
-                             back_load_pa_per_pa_lp_ * (op.inlet_pressure_pa - pc);
-  const Eigen::VectorXd ub = bushing_.K_face * pf + bushing_.K_back * pb;
-  // The bushing's deformation relative to its support (the LP-side
-  // constraint of the FE model, seed §3.3) adds to the rigid plane (h0, h1,
-  // h2), as in the seed's Eq. 2.19.
+  L.bushing_back_pa = back_load_pa_per_pa_hp_ * (op.outlet_pressure_pa - pc) +
+                      back_load_pa_per_pa_lp_ * (op.inlet_pressure_pa - pc);
   // Gears: film pressure on their own material cells (gear frame).
   const PanelGrid& Gp = gear_.face;
   for (int g = 0; g < 2; ++g) {
     const GapGrid& gg = *grids[g];
-    Eigen::VectorXd pg = Eigen::VectorXd::Zero(Gp.panels());
+    Eigen::VectorXd& pg = L.gear_face_pa[g];
+    pg = Eigen::VectorXd::Zero(Gp.panels());
     for (int k = 0; k < Gp.panels(); ++k) {
       double sum = 0;
       for (int a = 0; a < kSub; ++a)
@@ -127,8 +127,21 @@ void DeformationModel::displacement(const Design& d, const GearPair& pair, const
         }
       pg[k] = sum / (kSub * kSub);
     }
-    const Eigen::VectorXd ug = gear_.K_face * pg;
-    cell_displacement(gg, F, ub, Gp, ug, u[g]);
+  }
+  return L;
+}
+
+void DeformationModel::displacement(const Design& d, const GearPair& pair, const std::array<const GapGrid*, 2>& grids,
+                                    const std::array<const std::vector<double>*, 2>& p_cells,
+                                    const OperatingCondition& op, std::array<std::vector<double>, 2>& u) const {
+  const PanelLoads L = panel_loads(d, pair, grids, p_cells, op);
+  // The bushing's deformation relative to its support (the LP-side
+  // constraint of the FE model, seed §3.3) adds to the rigid plane (h0, h1,
+  // h2), as in the seed's Eq. 2.19.
+  const Eigen::VectorXd ub = bushing_.K_face * L.bushing_face_pa + bushing_.K_back * L.bushing_back_pa;
+  for (int g = 0; g < 2; ++g) {
+    const Eigen::VectorXd ug = gear_.K_face * L.gear_face_pa[g];
+    cell_displacement(*grids[g], bushing_.face, ub, gear_.face, ug, u[g]);
   }
 }
 

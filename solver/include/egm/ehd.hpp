@@ -20,6 +20,14 @@ namespace egm {
 // $XDG_CACHE_HOME/egmopt, else $HOME/.cache/egmopt.
 std::string default_structure_cache_dir();
 
+// The loads on the structure's panels (gauge pressure, Pa, relative to the
+// case pressure): the mean over each panel of the pressure on it.
+struct PanelLoads {
+  Eigen::VectorXd bushing_face_pa;            // per bushing face panel
+  Eigen::VectorXd bushing_back_pa;            // per bushing back panel (the balance areas)
+  std::array<Eigen::VectorXd, 2> gear_face_pa;  // per gear face panel, drive and driven (gear frame)
+};
+
 class DeformationModel {
  public:
   // Builds (or loads from the cache) the bushing's and one gear's influence
@@ -37,6 +45,9 @@ class DeformationModel {
   void displacement(const Design& d, const GearPair& pair, const std::array<const GapGrid*, 2>& grids,
                     const std::array<const std::vector<double>*, 2>& p_cells, const OperatingCondition& op,
                     std::array<std::vector<double>, 2>& u_m) const;
+  // The panel loads displacement() applies, from the same cell pressures.
+  PanelLoads panel_loads(const Design& d, const GearPair& pair, const std::array<const GapGrid*, 2>& grids,
+                         const std::array<const std::vector<double>*, 2>& p_cells, const OperatingCondition& op) const;
 
   // Thermal displacement (m, positive opens the gap) at every film cell of
   // both gears' grids through the thermal influence matrices (K_thermal):
