@@ -153,6 +153,43 @@ TEST(GapGrid, AreasAddUpAndConverge) {
   }
 }
 
+// The film's loads on the faces are integrated over GapGrid::film_load_area_m2
+// (the evaluation's film force and moments), the tooth spaces' and grooves'
+// over their exact shapes: the two must tile the face, so the load areas must
+// add up to the exact film area (Boost.Geometry polygons, exact_face_areas).
+// The cut-cell areas the loads used before (area_of(kFilm)) are off by
+// +0.08..+0.14 % at level 0 and -0.13..-0.15 % at level 1 (Case 1B, both
+// gears, 100 bar: 1-2 mm^2, 4-8 N of film force, a sign that changes with the
+// grid; that moved the elastic equilibrium's h0 by 0.3 um between levels).
+// Measured with the load areas at the march's 16 angles per pitch: level 0 at
+// most 5.2e-4 (phi = 0.1309), level 1 at most 4e-5.
+TEST(GapGrid, FilmLoadAreasMatchTheExactFilm) {
+  const Design d = load("case1b");
+  const GearPair pair(d.gears);
+  constexpr double kTol[2] = {7e-4, 1e-4};  // of the exact film area, levels 0 and 1
+  for (const double phi : {0.0, 0.05, 0.1, 0.1309}) {
+    double exact = 0, load[2] = {0, 0};
+    for (int gear = 0; gear < 2; ++gear) {
+      exact += exact_face_areas(d, pair, gear, phi).film;
+      for (int level = 0; level < 2; ++level) {
+        GridOptions o;
+        o.refine = level;
+        const GapGrid gg = build_gap_grid(d, pair, gear, phi, o);
+        ASSERT_EQ(gg.film_load_area_m2.size(), static_cast<std::size_t>(gg.grid.cells()));
+        for (int c = 0; c < gg.grid.cells(); ++c) {
+          const double a = gg.film_load_area_m2[c];
+          // within the cell; whole cells wherever the cell and its corners are film
+          EXPECT_GE(a, 0.0);
+          EXPECT_LE(a, gg.grid.area(c % gg.grid.n_xi()) * (1 + 1e-12));
+          load[level] += a;
+        }
+      }
+    }
+    for (int level = 0; level < 2; ++level)
+      EXPECT_LT(std::abs(load[level] / exact - 1), kTol[level]) << "phi " << phi << " level " << level;
+  }
+}
+
 // Patches close the boundary: every face between a film cell and a non-film
 // neighbour (or the domain edge) belongs to a patch (no wall in the gear gap);
 // the bore faces are the whole bore circle; the tip faces are the teeth's tip lands.

@@ -375,21 +375,31 @@ class Marcher {
       }
       E.contact_p[g].assign(n, 0.0);
       for (int c = 0; c < n; ++c) {
-        if (pr.cell_patch[c] != kFilmCell) continue;
-        const Vec2 pb = gg.centre_bushing_m[c];
+        // The loads on the faces over each cell's exact film part (GapGrid::
+        // film_load_area_m2): film cells and the film slivers of the patch
+        // cells beside them, there at the patch pressure the film meets.
+        const double AL = gg.film_load_area_m2[c];
+        if (pr.cell_patch[c] != kFilmCell) {
+          if (AL > 0) {
+            const Vec2 pl = gg.film_load_centre_bushing_m[c];
+            film += (S.p_pa[c] - op_.case_pressure_pa) * AL * Vec3(1.0, pl.y, pl.x);
+          }
+          continue;
+        }
+        const Vec2 pl = gg.film_load_centre_bushing_m[c];
+        const Vec3 w(1.0, pl.y, pl.x);
         const double A = pr.film_area(c);
-        const Vec3 w(1.0, pb.y, pb.x);
-        film += (S.p_pa[c] - op_.case_pressure_pa) * A * w;
+        film += (S.p_pa[c] - op_.case_pressure_pa) * AL * w;
         for (int k = 0; k < 3; ++k) {
-          damping.col(k) += S.squeeze_response_pa[k][c] * A * w;
-          film_stiffness.col(k) += S.gap_response_pa[k][c] * A * w;
+          damping.col(k) += S.squeeze_response_pa[k][c] * AL * w;
+          film_stiffness.col(k) += S.gap_response_pa[k][c] * AL * w;
         }
         if (contact_.active()) {
           double pc, dpc, ar;
           contact_.at(pr.h_m[c], &pc, &dpc, &ar);
           E.contact_p[g][c] = pc;
-          contact += pc * A * w;
-          for (int k = 0; k < 3; ++k) contact_stiffness.col(k) += dpc * sg.modes[g][k][c] * A * w;
+          contact += pc * AL * w;
+          for (int k = 0; k < 3; ++k) contact_stiffness.col(k) += dpc * sg.modes[g][k][c] * AL * w;
           if (pc > contact_threshold_) E.contact_area += A;
           E.contact_friction_power += d_.contact.friction_coefficient * pc * std::abs(pr.u_eta_m_per_s[c]) * A;
         }
@@ -613,17 +623,21 @@ class Marcher {
       }
       E.contact_p_b[g].assign(n, 0.0);
       for (int c = 0; c < n; ++c) {
-        if (pr.cell_patch[c] != kFilmCell) continue;
+        const double AL = gg.film_load_area_m2[c];  // as in eval(): the exact film part
+        if (pr.cell_patch[c] != kFilmCell) {
+          film += (S.p_pa[c] - op_.case_pressure_pa) * AL;
+          continue;
+        }
         const double A = pr.film_area(c);
-        film += (S.p_pa[c] - op_.case_pressure_pa) * A;
-        damping_b_ += S.squeeze_response_pa[0][c] * A;
-        film_stiffness_b_ += S.gap_response_pa[0][c] * A;
+        film += (S.p_pa[c] - op_.case_pressure_pa) * AL;
+        damping_b_ += S.squeeze_response_pa[0][c] * AL;
+        film_stiffness_b_ += S.gap_response_pa[0][c] * AL;
         if (contact_.active()) {
           double pc, dpc, ar;
           contact_.at(pr.h_m[c], &pc, &dpc, &ar);
           E.contact_p_b[g][c] = pc;
-          contact += pc * A;
-          contact_stiffness_b_ += dpc * A;
+          contact += pc * AL;
+          contact_stiffness_b_ += dpc * AL;
           if (pc > contact_threshold_) E.contact_area_b += A;
           E.contact_friction_power_b += d_.contact.friction_coefficient * pc * std::abs(pr.u_eta_m_per_s[c]) * A;
         }

@@ -1,6 +1,7 @@
 #include "egm/gap.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -25,6 +26,85 @@ double GapGrid::cut_strip_area(int c, int side) const {
   const double f = boundary_fraction[4 * static_cast<std::size_t>(c) + side];
   return std::isnan(f) ? 0.0 : egm::cut_strip_area(grid, c, side, f);
 }
+namespace {
+// GapGrid::film_load_area_m2 and film_load_centre_bushing_m from the film
+// test of a gear-frame point (r, t): film corners of each cell plus the
+// boundary's crossings of its edges (bisection) make the polygon of its film
+// part; its area (shoelace, scaled by the cell's exact polar area over its
+// corner polygon's) and centroid.
+template <class IsFilm, class ToBushing>
+void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
+  const StructuredGrid& G = gg.grid;
+  const int nx = G.n_xi(), ny = G.n_eta;
+  const int nnx = nx + 1;  // nodes per theta line; theta periodic (ny node lines)
+  auto node_rt = [&](int i, int j) { return std::array<double, 2>{G.xi_faces[i], G.eta0 + j * G.d_eta()}; };
+  std::vector<char> film(static_cast<std::size_t>(nnx) * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nnx; ++i) {
+      const auto rt = node_rt(i, j);  // the bore and tip circles' nodes just inside the annulus
+      const double r = std::clamp(rt[0], G.xi_faces.front() * (1 + 1e-12), G.xi_faces.back() * (1 - 1e-12));
+      film[static_cast<std::size_t>(j) * nnx + i] = is_film(r, rt[1]);
+    }
+  // The crossing on the segment a -> b (a film, b not, or the reverse): the
+  // fraction from a, by bisection.
+  auto crossing = [&](std::array<double, 2> a, std::array<double, 2> b, bool a_film) {
+    double lo = 0, hi = 1;
+    for (int it = 0; it < 12; ++it) {
+      const double m = 0.5 * (lo + hi);
+      (is_film(a[0] + m * (b[0] - a[0]), a[1] + m * (b[1] - a[1])) == a_film ? lo : hi) = m;
+    }
+    return 0.5 * (lo + hi);
+  };
+  auto xy = [](std::array<double, 2> rt) { return Vec2{rt[0] * std::cos(rt[1]), rt[0] * std::sin(rt[1])}; };
+  auto poly_area_centroid = [](const std::vector<Vec2>& P, double* area, Vec2* centroid) {
+    double a = 0, cx = 0, cy = 0;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const Vec2 p = P[k], q = P[(k + 1) % P.size()];
+      const double cr = p.x * q.y - q.x * p.y;
+      a += cr;
+      cx += (p.x + q.x) * cr;
+      cy += (p.y + q.y) * cr;
+    }
+    *area = 0.5 * a;
+    if (a != 0) *centroid = Vec2{cx / (3 * a), cy / (3 * a)};
+  };
+  gg.film_load_area_m2.assign(G.cells(), 0.0);
+  gg.film_load_centre_bushing_m = gg.centre_bushing_m;
+  std::vector<Vec2> P;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int c = G.index(i, j);
+      const int jn = j + 1;  // node line j + 1 (periodic: ny is node line 0 at theta + 2 pi)
+      const std::array<std::array<double, 2>, 4> rt = {node_rt(i, j), node_rt(i + 1, j), node_rt(i + 1, jn),
+                                                       node_rt(i, jn)};
+      const int jw = jn % ny;
+      const bool f[4] = {film[static_cast<std::size_t>(j) * nnx + i] != 0,
+                         film[static_cast<std::size_t>(j) * nnx + i + 1] != 0,
+                         film[static_cast<std::size_t>(jw) * nnx + i + 1] != 0,
+                         film[static_cast<std::size_t>(jw) * nnx + i] != 0};
+      const int nf = f[0] + f[1] + f[2] + f[3];
+      if (nf == 4) { gg.film_load_area_m2[c] = G.area(i); continue; }
+      if (nf == 0) continue;
+      P.clear();
+      for (int k = 0; k < 4; ++k) {
+        const int l = (k + 1) % 4;
+        if (f[k]) P.push_back(xy(rt[k]));
+        if (f[k] != f[l]) {
+          const double s = crossing(rt[k], rt[l], f[k]);
+          P.push_back(xy({rt[k][0] + s * (rt[l][0] - rt[k][0]), rt[k][1] + s * (rt[l][1] - rt[k][1])}));
+        }
+      }
+      double a_part = 0, a_cell = 0;
+      Vec2 cen{0, 0}, cen_cell{0, 0};
+      poly_area_centroid(P, &a_part, &cen);
+      poly_area_centroid({xy(rt[0]), xy(rt[1]), xy(rt[2]), xy(rt[3])}, &a_cell, &cen_cell);
+      if (!(a_cell > 0) || !(a_part > 0)) continue;
+      gg.film_load_area_m2[c] = G.area(i) * std::min(1.0, a_part / a_cell);
+      gg.film_load_centre_bushing_m[c] = to_bushing(cen);
+    }
+}
+}  // namespace
+
 GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double phi, const GridOptions& opt) {
   const Gear& g = pair.gear();
   GapGrid gg;
@@ -100,6 +180,8 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
         gg.boundary_fraction[4 * static_cast<std::size_t>(nb[s]) + (s - 1)] = 1 - f;
       }
     }
+  film_load_areas(gg, [&](double r, double t) { return classify(r, t, nullptr) == GapGrid::kFilm; },
+                  [&](Vec2 q) { return pair.to_bushing(gear, phi, q); });
   return gg;
 }
 

@@ -43,6 +43,21 @@ struct GapGrid {
   // label: the true boundary's position as a fraction of the distance between
   // the two centres (NaN elsewhere). See FilmProblem::boundary_fraction.
   std::vector<double> boundary_fraction;
+  // Per cell: the area (m^2) of its part in the film (gear material, not
+  // grooved, inside the bushing outline) and that part's centroid (bushing
+  // frame), from the labels of the cell's corners and the boundary's crossings
+  // of its edges (located by bisection; the boundary taken straight within a
+  // cell, so the area is exact to O(cell^3) per cut cell). Patch cells next to
+  // the film have a film part too (at their patch pressure, which the film
+  // takes at the boundary). The loads of the film on the faces are integrated
+  // with these areas: the tooth spaces' and grooves' loads are integrated over
+  // their exact shapes (evaluate.cpp, external_face_load), and the cut-cell
+  // areas (cut_strip_area) place the boundary only on the lines between cell
+  // centres -- their film area is off by 0.1-0.2 % (1-2 mm^2 for Case 1B),
+  // with a sign that changes with the grid, and that strip at tooth-space
+  // pressure was counted twice or not at all.
+  std::vector<double> film_load_area_m2;
+  std::vector<Vec2> film_load_centre_bushing_m;
   // For each tooth space k: bit 1 = touches an HP groove, bit 2 = an LP groove.
   std::vector<int> space_groove_mask;
 
