@@ -253,10 +253,22 @@ TEST(FrictionMarch, NoFrictionTableChangesNothing) {
 // period than without friction (the stiff law's slope is in the step's
 // Jacobian; an explicit treatment would flip it every step).
 TEST(FrictionMarch, ConvergesToPeriodicStateWithoutChatter) {
+  // Sign changes of dh0/dt over the period, of the rates beyond 5 % of the
+  // period's largest: where the rate only grazes zero (Case 1B: +-0.003 to
+  // 0.01 um/s against a peak of 0.35 um/s, with and without friction) its
+  // sign is noise, and counting it made the test depend on the last digits of
+  // the film force; chatter flips the rate at full amplitude.
   auto sign_changes = [](const Result& r) {
+    double peak = 0;
+    for (const StepRecord& s : r.last_period) peak = std::max(peak, std::abs(s.dh_m_per_s[0]));
     int n = 0;
-    for (std::size_t k = 1; k < r.last_period.size(); ++k)
-      if (r.last_period[k].dh_m_per_s[0] * r.last_period[k - 1].dh_m_per_s[0] < 0) ++n;
+    double last = 0;
+    for (const StepRecord& s : r.last_period) {
+      const double v = s.dh_m_per_s[0];
+      if (std::abs(v) <= 0.05 * peak) continue;
+      if (last * v < 0) ++n;
+      last = v;
+    }
     return n;
   };
   const Result free = evaluate(case1b_block(0.0), op_at(100, 1000), fast());
