@@ -38,12 +38,23 @@ void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
   const int nx = G.n_xi(), ny = G.n_eta;
   const int nnx = nx + 1;  // nodes per theta line; theta periodic (ny node lines)
   auto node_rt = [&](int i, int j) { return std::array<double, 2>{G.xi_faces[i], G.eta0 + j * G.d_eta()}; };
+  // A node among cells of one kind (all film or none) is of that kind; the
+  // others are classified (a tenth of the nodes: the test is most of the cost).
   std::vector<char> film(static_cast<std::size_t>(nnx) * ny);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nnx; ++i) {
+      int n_film = 0, n_cells = 0;
+      for (int jj : {(j + ny - 1) % ny, j})
+        for (int ii : {i - 1, i})
+          if (ii >= 0 && ii < nx) {
+            ++n_cells;
+            n_film += gg.cell_patch[G.index(ii, jj)] == GapGrid::kFilm;
+          }
+      char& f = film[static_cast<std::size_t>(j) * nnx + i];
+      if (n_film == 0 || n_film == n_cells) { f = n_film > 0; continue; }
       const auto rt = node_rt(i, j);  // the bore and tip circles' nodes just inside the annulus
       const double r = std::clamp(rt[0], G.xi_faces.front() * (1 + 1e-12), G.xi_faces.back() * (1 - 1e-12));
-      film[static_cast<std::size_t>(j) * nnx + i] = is_film(r, rt[1]);
+      f = is_film(r, rt[1]);
     }
   // The crossing on the segment a -> b (a film, b not, or the reverse): the
   // fraction from a, by bisection.
