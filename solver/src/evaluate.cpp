@@ -1105,7 +1105,19 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         res.wall_time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
         return res;
       }
-      if (nrm <= o.step_tolerance) break;
+      // Balanced, and in state too: with the elastic faces the equilibrium has
+      // a nearly force-free tilt mode (Case 1B, 100 bar: h0 down and h2 up by
+      // 1 um change the load by < 1 N, ~1e-4 of the balance force), along
+      // which a small residual still leaves the state far from its root
+      // (refine 1: settled at h0 4.6 instead of 5.8 um, and the march did not
+      // find the periodic state in 10 periods). Also ask Newton's correction
+      // to be below the periodic tolerance (of the mean gap).
+      if (nrm <= o.step_tolerance) {
+        const Vec dn = Kbar.fullPivLu().solve(-Rbar);
+        if (!dn.allFinite() || dn.template lpNorm<Eigen::Infinity>() <= o.periodic_tolerance * h.template head<3>().mean())
+          break;
+        dtau = std::max(dtau, 64 * M.period());  // near the root: Newton-like steps
+      }
       // grow the pseudo step while the residual does not blow up
       if (last_norm > 0) dtau *= nrm < 1.5 * last_norm ? 2.0 : 0.25;
       last_norm = nrm;
