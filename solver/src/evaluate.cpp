@@ -161,7 +161,15 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
   }
   const Gear& g = pair.gear();
   const double R = g.tip_radius();
-  const int z = g.teeth();
+  // A raster of points R / 120 apart, halved with each refinement of the film
+  // grid. Its error (Case 1B, 100 bar, against R / 960): 2-4 N of this load's
+  // ~2830 N, varying from step to step by as much (6e-4 of the balance
+  // force); at 4x the points the period's drain leakage moved by 2.6 %. A
+  // quadtree on the regions' corners at the same cost was 2-3x more
+  // accurate, and missed slivers (tried, not kept).
+  const double step = R / (120 << grid_refine);
+  const double dA = step * step;
+  Vec3 F = Vec3::Zero();
   // pair.to_gear(k, phi, p) with its rotation computed once (not per point)
   std::array<Vec2, 2> centre;
   std::array<double, 2> ca{}, sa{};
@@ -172,73 +180,37 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
     sa[k] = std::sin(a);
   }
   const double R2 = R * R, rf2 = g.root_radius() * g.root_radius();
-  // What loads a point of the face from outside the film: tooth space k of
-  // gear q (id q z + k), groove k (id 2 z + k), or nothing (-1: the film, or
-  // outside the face).
-  auto region = [&](double x, double y) {
-    bool material = false;
-    int space_gear = -1, space_k = -1;
-    for (int k = 0; k < 2; ++k) {
-      const double dx = x - centre[k].x, dy = y - centre[k].y;
-      const double r2 = dx * dx + dy * dy;
-      if (r2 > R2) continue;
-      if (r2 <= rf2) { material = true; continue; }  // (Gear::is_material below the root circle)
-      const Vec2 q{ca[k] * dx - sa[k] * dy, sa[k] * dx + ca[k] * dy};
-      const double t = std::atan2(q.y, q.x);
-      if (g.is_material(std::sqrt(r2), t)) material = true;
-      else if (space_gear < 0) { space_gear = k; space_k = g.space_index(t); }
-    }
-    if (space_gear >= 0 && !material) return space_gear * z + space_k;  // inside a tip circle: inside the outline (>= R)
-    const Vec2 pb{x, y};
-    for (std::size_t k = 0; k < d.bushing.grooves.size(); ++k) {
-      const std::array<double, 4>& b = gbox[k];
-      if (x < b[0] || x > b[1] || y < b[2] || y > b[3]) continue;
-      if (d.bushing.grooves[k].polygon_m.contains(pb))
-        return !material && !out.contains(pb) ? -1 : 2 * z + static_cast<int>(k);
-    }
-    return -1;
-  };
-  std::vector<double> load(2 * z + d.bushing.grooves.size());
-  for (int id = 0; id < static_cast<int>(load.size()); ++id)
-    load[id] = (id < 2 * z ? sg.bp[id / z].patch_pa[sg.gg[id / z]->space_patch(id % z)]
-                           : sg.bp[0].patch_pa[sg.gg[0]->groove_patch(id - 2 * z)]) - op.case_pressure_pa;
-  // A raster of cells R / 120 wide (halved with each refinement of the film
-  // grid), each taken by the region at its centre, except cells whose
-  // neighbours lie in another region: those are sampled at kSub x kSub
-  // points. With the centres alone (before) the force was 2-4 N off of
-  // ~2830 N at Case 1B 100 bar (R / 960 as reference) and moved from step to
-  // step by as much (6e-4 of the balance force); 4x the points moved the
-  // period's drain leakage by 2.6 %. A region narrower than a cell between
-  // two centres of another is missed.
-  const double step = R / (120 << grid_refine);
-  constexpr int kSub = 4;
-  const int nx = static_cast<int>(std::ceil((xmax - xmin) / step)), ny = static_cast<int>(std::ceil((ymax - ymin) / step));
-  std::vector<int> id(static_cast<std::size_t>(nx) * ny);
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i)
-      id[static_cast<std::size_t>(j) * nx + i] = region(xmin + (i + 0.5) * step, ymin + (j + 0.5) * step);
-  Vec3 F = Vec3::Zero();
-  auto add = [&](int r, double x, double y, double area) {
-    if (r < 0) return;
-    const double f = load[r] * area;
-    F += Vec3(f, f * y, f * x);
-  };
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const int c = id[static_cast<std::size_t>(j) * nx + i];
-      bool edge = false;
-      for (const auto& [di, dj] : {std::pair{-1, 0}, std::pair{1, 0}, std::pair{0, -1}, std::pair{0, 1}}) {
-        const int ii = i + di, jj = j + dj;
-        edge = edge || ii < 0 || jj < 0 || ii >= nx || jj >= ny || id[static_cast<std::size_t>(jj) * nx + ii] != c;
+  for (double y = ymin + 0.5 * step; y < ymax; y += step)
+    for (double x = xmin + 0.5 * step; x < xmax; x += step) {
+      const Vec2 pb{x, y};
+      bool material = false;
+      int space_gear = -1, space_k = -1;
+      for (int k = 0; k < 2; ++k) {
+        const double dx = x - centre[k].x, dy = y - centre[k].y;
+        const double r2 = dx * dx + dy * dy;
+        if (r2 > R2) continue;
+        if (r2 <= rf2) { material = true; continue; }  // (Gear::is_material below the root circle)
+        const Vec2 q{ca[k] * dx - sa[k] * dy, sa[k] * dx + ca[k] * dy};
+        const double t = std::atan2(q.y, q.x);
+        if (g.is_material(std::sqrt(r2), t)) material = true;
+        else if (space_gear < 0) { space_gear = k; space_k = g.space_index(t); }
       }
-      const double x0 = xmin + i * step, y0 = ymin + j * step;
-      if (!edge) { add(c, x0 + 0.5 * step, y0 + 0.5 * step, step * step); continue; }
-      const double hs = step / kSub;
-      for (int b = 0; b < kSub; ++b)
-        for (int a = 0; a < kSub; ++a) {
-          const double x = x0 + (a + 0.5) * hs, y = y0 + (b + 0.5) * hs;
-          add(region(x, y), x, y, hs * hs);
+      double p = std::numeric_limits<double>::quiet_NaN();
+      if (space_gear >= 0 && !material) {  // inside a tip circle: inside the outline (>= R)
+        p = sg.bp[space_gear].patch_pa[sg.gg[space_gear]->space_patch(space_k)];
+      } else {
+        int groove = -1;
+        for (std::size_t k = 0; k < d.bushing.grooves.size(); ++k) {
+          const std::array<double, 4>& b = gbox[k];
+          if (x < b[0] || x > b[1] || y < b[2] || y > b[3]) continue;
+          if (d.bushing.grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
         }
+        if (groove < 0) continue;  // film (material) or no load
+        if (!material && !out.contains(pb)) continue;
+        p = sg.bp[0].patch_pa[sg.gg[0]->groove_patch(groove)];
+      }
+      const double f = (p - op.case_pressure_pa) * dA;
+      F += Vec3(f, f * y, f * x);
     }
   return F;
 }
