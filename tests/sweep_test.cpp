@@ -122,6 +122,14 @@ speeds_rpm = [500.0]
   const egmopt::SweepStudy elastic = egmopt::read_sweep_study_text(base + "deformation = true\nthermal = false\n", "op.toml");
   EXPECT_TRUE(elastic.deformation);
   EXPECT_FALSE(elastic.thermal);
+  EXPECT_EQ(plain.max_periods, egm::ModelOptions{}.max_periods);
+  EXPECT_EQ(egmopt::read_sweep_study_text(base + "max_periods = 20\n", "op.toml").max_periods, 20);
+  try {
+    egmopt::read_sweep_study_text(base + "max_periods = 0\n", "op.toml");
+    ADD_FAILURE() << "max_periods = 0 was accepted";
+  } catch (const egm::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep.max_periods"), std::string::npos) << e.what();
+  }
   try {
     egmopt::read_sweep_study_text(base + "deformation = \"yes\"\n", "op.toml");
     ADD_FAILURE() << "a string was accepted for a boolean";

@@ -138,6 +138,8 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
     s.cavitation = t.choice_or("cavitation", "jfo", {"jfo", "swift-stieber", "none"});
     s.deformation = t.boolean_or("deformation", false);
     s.thermal = t.boolean_or("thermal", true);
+    s.max_periods = t.integer_or("max_periods", egm::ModelOptions{}.max_periods, 1, 100000,
+                                 "period-map iterations per condition at most");
     t.finish();
     r.finish();
     return s;
@@ -389,11 +391,14 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
       for (double p : st.pressures_bar) pts.push_back({m, n, p});
   // (an elastic point is keyed apart: a study switched to deformation does
   // not pick up its rigid results from the log, nor the other way round)
+  // (and so is one given more periods than the default: its status may differ)
   auto key = [&st](const Point& p) {
-    char b[112];
+    char b[140];
     std::snprintf(b, sizeof b, "%s/%.6g/%.6g%s%s", p.model.c_str(), p.rpm, p.bar, st.deformation ? "/elastic" : "",
                   st.thermal ? "" : "/isothermal");
-    return std::string(b);
+    std::string k = b;
+    if (st.max_periods != egm::ModelOptions{}.max_periods) k += "/periods" + std::to_string(st.max_periods);
+    return k;
   };
   // The FE influence matrices, built (or read from the cache) once for all points.
   std::shared_ptr<const egm::DeformationModel> model;
@@ -417,6 +422,7 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     o.contact = p.model == "mixed";
     egm::cavitation_model_from_name(st.cavitation, &o.film.cavitation);
     o.thermal = st.thermal;
+    o.max_periods = st.max_periods;
     if (model) {  // elastic only: thermal deformation would need the thermal model's heat fluxes, which a sweep does not tune
       o.deformation = model;
       o.elastic = true;
