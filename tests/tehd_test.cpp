@@ -19,6 +19,15 @@
 
 using namespace egm;
 
+namespace {
+// The FE model of a design, cached in the elastic tests' own directory.
+std::shared_ptr<DeformationModel> structure_of(const Design& d) {
+  StructureOptions so;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
+  return std::make_shared<DeformationModel>(d, so);
+}
+}  // namespace
+
 TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
   const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
   OperatingCondition op;
@@ -60,9 +69,7 @@ TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
 // leakage rising steeply with pressure).
 TEST(Tehd, ElasticMarchConvergesAndDrainLeakageRisesWithPressure) {
   const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
-  StructureOptions so;
-  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
-  auto model = std::make_shared<DeformationModel>(d, so);
+  const auto model = structure_of(d);
   ASSERT_TRUE(model->ok()) << model->report();
   ModelOptions o;
   o.thermal = false;
@@ -104,9 +111,7 @@ TEST(Tehd, ElasticMarchConvergesAndDrainLeakageRisesWithPressure) {
 // default grid (~4 N of 3340, second order) into 0.2 um of h0.
 TEST(Tehd, ElasticEvaluationConvergesUnderGridRefinement) {
   const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
-  StructureOptions so;
-  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
-  auto model = std::make_shared<DeformationModel>(d, so);
+  const auto model = structure_of(d);
   ASSERT_TRUE(model->ok()) << model->report();
   OperatingCondition op;
   op.outlet_pressure_pa = kAtmosphere_Pa + 100e5;

@@ -143,22 +143,12 @@ struct StepGeometry {
 Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometry& sg, const OperatingCondition& op,
                         int grid_refine) {
   const Polygon& out = d.bushing.outline_m;
-  double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
-  for (Vec2 v : out.pts) {
-    xmin = std::min(xmin, v.x); xmax = std::max(xmax, v.x);
-    ymin = std::min(ymin, v.y); ymax = std::max(ymax, v.y);
-  }
+  const Bounds ob = out.bounds();
+  const double xmin = ob.xmin, xmax = ob.xmax, ymin = ob.ymin, ymax = ob.ymax;
   // the grooves' bounding boxes: most raster points lie outside them, and a
   // point-in-polygon test for each was a third of this function's time
-  std::vector<std::array<double, 4>> gbox;
-  for (const Groove& gr : d.bushing.grooves) {
-    std::array<double, 4> b{1e9, -1e9, 1e9, -1e9};
-    for (Vec2 v : gr.polygon_m.pts) {
-      b[0] = std::min(b[0], v.x); b[1] = std::max(b[1], v.x);
-      b[2] = std::min(b[2], v.y); b[3] = std::max(b[3], v.y);
-    }
-    gbox.push_back(b);
-  }
+  std::vector<Bounds> gbox;
+  for (const Groove& gr : d.bushing.grooves) gbox.push_back(gr.polygon_m.bounds());
   const Gear& g = pair.gear();
   const double R = g.tip_radius();
   // A raster of points R / 120 apart, halved with each refinement of the film
@@ -201,9 +191,7 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
       } else {
         int groove = -1;
         for (std::size_t k = 0; k < d.bushing.grooves.size(); ++k) {
-          const std::array<double, 4>& b = gbox[k];
-          if (x < b[0] || x > b[1] || y < b[2] || y > b[3]) continue;
-          if (d.bushing.grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
+          if (gbox[k].contains(pb) && d.bushing.grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
         }
         if (groove < 0) continue;  // film (material) or no load
         if (!material && !out.contains(pb)) continue;

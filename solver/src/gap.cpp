@@ -137,25 +137,16 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
   gg.space_groove_mask.assign(g.teeth(), 0);
 
   const StructuredGrid& G = gg.grid;
-  // the grooves' bounding boxes (xmin, xmax, ymin, ymax): most points lie
-  // outside them, and the point-in-polygon test was most of this function's time
-  std::vector<std::array<double, 4>> gbox;
-  for (const Groove& gr : grooves) {
-    std::array<double, 4> b{1e9, -1e9, 1e9, -1e9};
-    for (Vec2 v : gr.polygon_m.pts) {
-      b[0] = std::min(b[0], v.x); b[1] = std::max(b[1], v.x);
-      b[2] = std::min(b[2], v.y); b[3] = std::max(b[3], v.y);
-    }
-    gbox.push_back(b);
-  }
+  // the grooves' bounding boxes: most points lie outside them, and the
+  // point-in-polygon test was most of this function's time
+  std::vector<Bounds> gbox;
+  for (const Groove& gr : grooves) gbox.push_back(gr.polygon_m.bounds());
   // Label of a gear-frame point (r, t): tooth space, groove, uncovered or film.
   auto classify = [&](double r, double t, int* groove_kind_mask) {
     const Vec2 pb = pair.to_bushing(gear, phi, {r * std::cos(t), r * std::sin(t)});
     int groove = -1;
     for (std::size_t k = 0; k < grooves.size(); ++k) {
-      const std::array<double, 4>& b = gbox[k];
-      if (pb.x < b[0] || pb.x > b[1] || pb.y < b[2] || pb.y > b[3]) continue;
-      if (grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
+      if (gbox[k].contains(pb) && grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
     }
     if (!g.is_material(r, t)) {
       if (groove >= 0 && groove_kind_mask) *groove_kind_mask = grooves[groove].kind == GrooveKind::HP ? 1 : 2;

@@ -1,6 +1,17 @@
 #include "egm/types.hpp"
 
+#include <algorithm>
+
 namespace egm {
+
+Bounds Polygon::bounds() const {
+  Bounds b{1e300, -1e300, 1e300, -1e300};
+  for (Vec2 v : pts) {
+    b.xmin = std::min(b.xmin, v.x); b.xmax = std::max(b.xmax, v.x);
+    b.ymin = std::min(b.ymin, v.y); b.ymax = std::max(b.ymax, v.y);
+  }
+  return b;
+}
 
 double Polygon::signed_area() const {
   double a = 0;

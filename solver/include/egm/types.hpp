@@ -24,8 +24,15 @@ inline Vec2 rotate(Vec2 p, double angle_rad) {
 
 // A simple polygon (no self-intersection), vertices in order, not closed
 // (the last vertex joins the first).
+// An axis-aligned bounding box.
+struct Bounds {
+  double xmin, xmax, ymin, ymax;
+  bool contains(Vec2 p) const { return p.x >= xmin && p.x <= xmax && p.y >= ymin && p.y <= ymax; }
+};
+
 struct Polygon {
   std::vector<Vec2> pts;
+  Bounds bounds() const;               // of the vertices (a quick reject before contains)
   double signed_area() const;          // > 0 counter-clockwise
   double area() const { return std::abs(signed_area()); }
   Vec2 centroid() const;
