@@ -670,6 +670,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   std::vector<char> need;        // Schur products: rows of the factor needed
   std::vector<int> need_list;
   Eigen::VectorXd work;
+  std::vector<char> touched;     // rows of work the forward substitution has reached
+  constexpr int kCwBlock = 16;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> slu;
   using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
   SpMat JCC;                     // J_CC, by columns and by rows
@@ -907,28 +909,55 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
               need_list.push_back(j);
               for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) need[Li[q]] = 1;
             }
-            CW.setZero(nc, static_cast<int>(K.size()));
-            work.setZero(nu);
-            for (int k = 0; k < static_cast<int>(K.size()); ++k) {
+            // Blocks of kCwBlock columns of J_FC at a time, the block's rows
+            // contiguous (work: nu x kCwBlock, row-major), so that each
+            // factor entry read serves the whole block.
+            const int ncols = static_cast<int>(K.size());
+            CW.setZero(nc, ncols);
+            // (kept zero between uses: each block clears what it wrote)
+            if (work.size() != static_cast<Eigen::Index>(nu) * kCwBlock) work.setZero(static_cast<Eigen::Index>(nu) * kCwBlock);
+            if (touched.size() != static_cast<std::size_t>(nu)) touched.assign(nu, 0);
+            double* w = work.data();
+            for (int k0 = 0; k0 < ncols; k0 += kCwBlock) {
+              const int nb = std::min(kCwBlock, ncols - k0);
               int j0 = nu;
-              for (SpMat::InnerIterator itb(JFC, k); itb; ++itb) {
-                const int j = pinv[itb.row()];
-                work[j] = itb.value();
-                j0 = std::min(j0, j);
+              for (int k = 0; k < nb; ++k)
+                for (SpMat::InnerIterator itb(JFC, k0 + k); itb; ++itb) {
+                  const int j = pinv[itb.row()];
+                  w[static_cast<std::size_t>(j) * kCwBlock + k] = itb.value();
+                  touched[j] = 1;
+                  j0 = std::min(j0, j);
+                }
+              for (int j = j0; j < nu; ++j) {  // L Z = P B
+                if (!touched[j]) continue;
+                const double* zj = w + static_cast<std::size_t>(j) * kCwBlock;
+                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+                  double* zi = w + static_cast<std::size_t>(Li[q]) * kCwBlock;
+                  const double l = Lx[q];
+                  for (int k = 0; k < kCwBlock; ++k) zi[k] -= l * zj[k];
+                  touched[Li[q]] = 1;
+                }
               }
-              for (int j = j0; j < nu; ++j) {  // L z = P b
-                const double zj = work[j];
-                if (zj == 0) continue;
-                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) work[Li[q]] -= Lx[q] * zj;
-              }
-              for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' w = D^-1 z, needed rows
+              for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' W = D^-1 Z, needed rows
                 const int j = *jt;
-                double v = work[j] / Lx[Lp[j]];
-                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) v -= Lx[q] * work[Li[q]];
-                work[j] = v;
+                double v[kCwBlock];
+                const double* zj = w + static_cast<std::size_t>(j) * kCwBlock;
+                const double dinv = 1 / Lx[Lp[j]];
+                for (int k = 0; k < kCwBlock; ++k) v[k] = zj[k] * dinv;
+                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+                  const double* wi = w + static_cast<std::size_t>(Li[q]) * kCwBlock;
+                  const double l = Lx[q];
+                  for (int k = 0; k < kCwBlock; ++k) v[k] -= l * wi[k];
+                }
+                std::copy(v, v + kCwBlock, w + static_cast<std::size_t>(j) * kCwBlock);
               }
-              for (const auto& t : tcf) CW(t.row(), k) += t.value() * work[pinv[t.col()]];
-              std::fill(work.data() + std::min(j0, need_list.empty() ? nu : need_list.front()), work.data() + nu, 0.0);
+              for (const auto& t : tcf) {
+                const double* wr = w + static_cast<std::size_t>(pinv[t.col()]) * kCwBlock;
+                for (int k = 0; k < nb; ++k) CW(t.row(), k0 + k) += t.value() * wr[k];
+              }
+              const int from = std::min(j0, need_list.empty() ? nu : need_list.front());
+              std::fill(w + static_cast<std::size_t>(from) * kCwBlock, w + static_cast<std::size_t>(nu) * kCwBlock, 0.0);
+              std::fill(touched.begin() + from, touched.end(), 0);
             }
           } else {
             Eigen::MatrixXd W = chol.solve(Eigen::MatrixXd(JFC));
@@ -1118,14 +1147,17 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   } else {
     solver = make_solver(o);
   }
-  const auto tf = Clock::now();
-  if (!solver->factor(A, &err)) {
-    sum.status = SolveStatus::LinearSolverFailed;
-    sum.message = err;
-    sum.wall_time_in_seconds = seconds_since(t0);
-    return S;
-  }
-  sum.factorization_time_in_seconds = seconds_since(tf);
+  // Factorised when first needed: a warm-started JFO solve with its exact
+  // responses never uses it (a sixth of its time, and the cached factor's memory).
+  bool factored = false;
+  auto factor = [&](std::string* e) {
+    if (factored) return true;
+    const auto tf = Clock::now();
+    if (!solver->factor(A, e)) return false;
+    factored = true;
+    sum.factorization_time_in_seconds = seconds_since(tf);
+    return true;
+  };
 
   const double T = pr.temperature_k;
   PsiTable table = cached_table(pr.fluid, T, std::max(2 * p_max, p_max + 2e7));
@@ -1171,7 +1203,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       b[u] += f.a * table.psi(f.p_face) - rho[f.P] * f.couette;
     }
     for (int u = 0; u < nu; ++u) b[u] -= rho[D.cell_of[u]] * D.squeeze[u];
-    if (!solver->solve(b, x, &sum.linear_iterations, &err)) {
+    if (!factor(&err) || !solver->solve(b, x, &sum.linear_iterations, &err)) {
       sum.status = SolveStatus::LinearSolverFailed;
       sum.message = err;
       sum.wall_time_in_seconds = seconds_since(t0);
@@ -1439,7 +1471,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   }
   if ((modes || gap_modes) && converged && !responses_done)
     responses([&](const Eigen::VectorXd& rhs_b, Eigen::VectorXd& out, std::string* e) {
-      return solver->solve(rhs_b, out, &sum.linear_iterations, e);
+      return factor(e) && solver->solve(rhs_b, out, &sum.linear_iterations, e);
     });
   if (responses_failed) return S;
   sum.solve_time_in_seconds = seconds_since(ts);
