@@ -377,7 +377,10 @@ class Marcher {
       if (theta_[step][g].size() == static_cast<std::size_t>(n)) {
         pr.initial_theta = theta_[step][g];
         pr.initial_pressure_pa = p_[step][g];
-      } else if (theta_guess && (*theta_guess)[g].size() == static_cast<std::size_t>(n)) pr.initial_theta = (*theta_guess)[g];
+      } else if (!turned_film_guess(step, g, &pr.initial_theta, &pr.initial_pressure_pa) && theta_guess &&
+                 (*theta_guess)[g].size() == static_cast<std::size_t>(n)) {
+        pr.initial_theta = (*theta_guess)[g];
+      }
       E.film[g] = solve_film(pr, o_.film, &sg.modes[g], &sg.modes[g]);
       ++film_solves_;
       const FilmSolution& S = E.film[g];
@@ -907,6 +910,38 @@ class Marcher {
     const int cps = G.n_eta / pair_.gear().teeth() / o_.steps_per_period;
     return (pair_.angular_velocity(g, 1.0) > 0 ? 1 : -1) * steps * cps;
   }
+  // A step's first JFO solve starts from the nearest step's solution (the
+  // last before it in the period, else the first after it), its film fraction
+  // and pressure turned with the gear as copy_temperature turns a field: a
+  // full warm start (no full-film solve first), which the film solver
+  // abandons for the full-film start if it does not converge from there.
+  // Cold, a step's first solve took ~3x a warm one (Case 1B: 30 against 10 ms,
+  // 32 of an evaluation's 110 solves). False if no step has a solution yet.
+  bool turned_film_guess(int to, int g, std::vector<double>* theta, std::vector<double>* p) const {
+    const int nsteps = o_.steps_per_period;
+    int from = -1;
+    for (int k = 1; k < nsteps && from < 0; ++k) {
+      if (to - k >= 0 && !theta_[to - k][g].empty()) from = to - k;
+      else if (to + k < nsteps && !theta_[to + k][g].empty() && to - k < 0) from = to + k;
+    }
+    if (from < 0) return false;
+    const GapGrid& gt = *steps_[to].gg[g];
+    const StructuredGrid& G = gt.grid;
+    const std::vector<double>& ts = theta_[from][g];
+    const std::vector<double>& ps = p_[from][g];
+    if (ts.size() != static_cast<std::size_t>(G.cells()) || ps.size() != ts.size()) return false;
+    const int shift = turn_cells(g, G, to - from);
+    theta->assign(G.cells(), 1.0);
+    p->assign(G.cells(), 0.0);
+    for (int j = 0; j < G.n_eta; ++j)
+      for (int i = 0; i < G.n_xi(); ++i) {
+        const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
+        (*theta)[G.index(i, jn)] = ts[G.index(i, j)];
+        (*p)[G.index(i, jn)] = ps[G.index(i, j)];
+      }
+    return true;
+  }
+
   // Step `to`'s temperature from step `from`'s, turned with the gear: a
   // bushing-fixed field seen from the gear frame moves against the rotation
   // by the cells the gear turns between the two steps.
