@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "egm/design_io.hpp"
@@ -296,4 +297,42 @@ TEST(Geometry, RigidPlaneThroughTrackingPoints) {
   EXPECT_NEAR(rigid_gap(s, d, R, {0, -R}), 2e-6, 1e-18);
   EXPECT_NEAR(rigid_gap(s, d, R, {0, R}), 5e-6, 1e-18);
   EXPECT_NEAR(rigid_gap(s, d, R, {d + R, 0}), 9e-6, 1e-18);
+}
+
+// The bucketed point-in-polygon test against the plain even-odd test, on the
+// twin-circle outline (360 vertices) and a concave comb, at random points and
+// at the vertices' own y (where edges start and end in a bucket): the same
+// answer everywhere (it tests the same crossings); and a point on either side
+// of the outline's extreme y.
+TEST(Geometry, BucketedPolygonTestMatchesThePlainOne) {
+  const Polygon twin = twin_circle_outline(0.03, 0.01875);
+  Polygon comb;
+  comb.pts = {{0, 0}, {10, 0}, {10, 10}, {8, 10}, {8, 2}, {6, 2}, {6, 10}, {4, 10}, {4, 2}, {2, 2}, {2, 10}, {0, 10}};
+  std::uint64_t state = 12345;
+  auto uniform = [&](double lo, double hi) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (const Polygon* P : std::initializer_list<const Polygon*>{&twin, &comb}) {
+    const PolygonIndex I(*P);
+    const Bounds b = P->bounds();
+    const double mx = 0.1 * (b.xmax - b.xmin), my = 0.1 * (b.ymax - b.ymin);
+    int inside = 0, mismatches = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const Vec2 p{uniform(b.xmin - mx, b.xmax + mx), uniform(b.ymin - my, b.ymax + my)};
+      inside += P->contains(p);
+      mismatches += I.contains(p) != P->contains(p);
+    }
+    for (const Vec2& v : P->pts)
+      for (double dx : {-1e-3, 0.0, 1e-3}) {
+        const Vec2 p{v.x + dx * (b.xmax - b.xmin), v.y};
+        mismatches += I.contains(p) != P->contains(p);
+      }
+    EXPECT_EQ(mismatches, 0);
+    EXPECT_GT(inside, 2000);  // the sample does reach the inside
+    EXPECT_FALSE(I.contains({0.5 * (b.xmin + b.xmax), b.ymax + 1e-9}));
+    EXPECT_FALSE(I.contains({0.5 * (b.xmin + b.xmax), b.ymin - 1e-9}));
+  }
+  EXPECT_TRUE(PolygonIndex(comb).contains({1, 5}));
+  EXPECT_FALSE(PolygonIndex(comb).contains({3, 5}));
 }

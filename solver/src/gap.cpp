@@ -141,6 +141,8 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
   // point-in-polygon test was most of this function's time
   std::vector<Bounds> gbox;
   for (const Groove& gr : grooves) gbox.push_back(gr.polygon_m.bounds());
+  // the outline's 360 edges, bucketed (the same test, a few edges a point)
+  const PolygonIndex outline(d.bushing.outline_m);
   // Label of a gear-frame point (r, t): tooth space, groove, uncovered or film.
   auto classify = [&](double r, double t, int* groove_kind_mask) {
     const Vec2 pb = pair.to_bushing(gear, phi, {r * std::cos(t), r * std::sin(t)});
@@ -153,7 +155,7 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
       return gg.space_patch(g.space_index(t));
     }
     if (groove >= 0) return gg.groove_patch(groove);
-    if (!d.bushing.outline_m.contains(pb)) return gg.uncovered_patch();
+    if (!outline.contains(pb)) return gg.uncovered_patch();
     return GapGrid::kFilm;
   };
   gg.cell_patch.assign(G.cells(), GapGrid::kFilm);

@@ -39,6 +39,47 @@ Vec2 Polygon::centroid() const {
   return {cx / (3 * a), cy / (3 * a)};
 }
 
+PolygonIndex::PolygonIndex(const Polygon& p) : poly_(&p) {
+  const std::size_t n = p.pts.size();
+  if (n == 0) return;
+  const Bounds b = p.bounds();
+  ymin_ = b.ymin;
+  ymax_ = b.ymax;
+  bins_ = std::max<int>(1, static_cast<int>(n / 2));
+  inv_dy_ = ymax_ > ymin_ ? bins_ / (ymax_ - ymin_) : 0.0;
+  std::vector<std::vector<std::array<int, 2>>> bucket(bins_);
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const double lo = std::min(p.pts[i].y, p.pts[j].y), hi = std::max(p.pts[i].y, p.pts[j].y);
+    for (int k = bin(lo); k <= bin(hi); ++k) bucket[k].push_back({static_cast<int>(i), static_cast<int>(j)});
+  }
+  start_.assign(bins_ + 1, 0);
+  for (int k = 0; k < bins_; ++k) {
+    start_[k + 1] = start_[k] + static_cast<int>(bucket[k].size());
+    edges_.insert(edges_.end(), bucket[k].begin(), bucket[k].end());
+  }
+}
+
+// Monotone in y, so an edge whose y-range holds y is in y's bucket.
+int PolygonIndex::bin(double y) const {
+  const double t = (y - ymin_) * inv_dy_;
+  return t <= 0 ? 0 : t >= bins_ ? bins_ - 1 : std::min(bins_ - 1, static_cast<int>(t));
+}
+
+bool PolygonIndex::contains(Vec2 p) const {
+  // no edge has ymin <= p.y < ymax outside [ymin_, ymax_): no crossing
+  if (!poly_ || !(p.y >= ymin_ && p.y < ymax_)) return false;
+  const int k = bin(p.y);
+  bool in = false;
+  for (int e = start_[k]; e < start_[k + 1]; ++e) {
+    const Vec2& a = poly_->pts[edges_[e][0]];
+    const Vec2& b = poly_->pts[edges_[e][1]];
+    if ((a.y > p.y) != (b.y > p.y) &&
+        p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
+      in = !in;
+  }
+  return in;
+}
+
 bool Polygon::contains(Vec2 p) const {
   bool in = false;
   const std::size_t n = pts.size();

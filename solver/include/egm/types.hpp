@@ -39,6 +39,25 @@ struct Polygon {
   bool contains(Vec2 p) const;         // even-odd rule
 };
 
+// A polygon's point-in-polygon test with its edges bucketed by y: a point
+// tests only the edges whose y-range meets its bucket, the same even-odd
+// crossings as Polygon::contains, with the same arithmetic (the same result,
+// bit for bit). For polygons tested at many points (the 360-vertex bushing
+// outline at every cell corner and bisection point of each step's grid).
+class PolygonIndex {
+ public:
+  PolygonIndex() = default;
+  explicit PolygonIndex(const Polygon& p);
+  bool contains(Vec2 p) const;
+ private:
+  int bin(double y) const;
+  const Polygon* poly_ = nullptr;
+  double ymin_ = 0, ymax_ = 0, inv_dy_ = 0;
+  int bins_ = 0;
+  std::vector<int> start_;               // bucket b's edges: edges_[start_[b] .. start_[b + 1])
+  std::vector<std::array<int, 2>> edges_;  // (i, j): a = pts[i], b = pts[j] as in Polygon::contains
+};
+
 // Angle wrapped into [0, 2 pi).
 inline double wrap_2pi(double a) {
   a = std::fmod(a, 2 * kPi);
