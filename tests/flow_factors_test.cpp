@@ -192,3 +192,31 @@ TEST(RoughnessRatio, Values) {
 }
 
 }  // namespace
+
+// The analytic slopes the film uses for its gap sensitivities against central
+// differences of the values (step 1e-5 in H, truncation error ~1e-11), on both branches
+// of Phi_s and across the hold; 0 below the hold and in the smooth limit.
+TEST(FlowFactors, SlopesMatchCentralDifferences) {
+  constexpr double kRelTol = 1e-6;
+  const double e = 1e-5;
+  for (double H = 0.55; H <= 9.0; H += 0.0625) {
+    if (std::abs(H - 5.0) < 2 * e) continue;  // (Phi_s's fit has a kink at 5)
+    const double fx = (flow::phi_x(H + e) - flow::phi_x(H - e)) / (2 * e);
+    const double fs = (flow::Phi_s(H + e) - flow::Phi_s(H - e)) / (2 * e);
+    EXPECT_NEAR(flow::phi_x_slope(H), fx, kRelTol * std::abs(fx) + 1e-12) << "H=" << H;
+    EXPECT_NEAR(flow::Phi_s_slope(H), fs, kRelTol * std::abs(fs) + 1e-12) << "H=" << H;
+  }
+  for (double H = -3.0; H <= 8.0; H += 0.125) {
+    const double h = H * kSigma, dh = 1e-5 * kSigma;
+    const double fc = (flow::phi_c(h + dh, kSigma) - flow::phi_c(h - dh, kSigma)) / (2 * dh);
+    // plus the difference's roundoff (phi_c <= 1): 4 eps / (2 dh), ~1e-10 of the peak slope
+    const double roundoff = 4 * std::numeric_limits<double>::epsilon() / (2 * dh);
+    EXPECT_NEAR(flow::phi_c_slope(h, kSigma), fc, kRelTol * std::abs(fc) + roundoff) << "H=" << H;
+  }
+  EXPECT_EQ(flow::phi_x_slope(0.3), 0.0);
+  EXPECT_EQ(flow::Phi_s_slope(0.3), 0.0);
+  EXPECT_EQ(flow::phi_x_slope(std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_EQ(flow::Phi_s_slope(std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_EQ(flow::phi_c_slope(1e-6, 0.0), 0.0);
+  EXPECT_TRUE(std::isnan(flow::phi_x_slope(std::numeric_limits<double>::quiet_NaN())));
+}

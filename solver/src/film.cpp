@@ -453,13 +453,22 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   // the Couette transport h_T stays finite, and the film would need unbounded
   // pressures to pass it); contact carries the load there.
   const double h_flow_min = 0.5 * sigma;
-  auto coef_at = [&](double h) {
+  // The coefficients at h and, with slopes, their derivatives (analytic:
+  // d h_T / dh = phi_c; 0 where held, below H = 0.5 or at the h floor).
+  auto coef_at = [&](double h, bool slopes) {
     const double H = sigma > 0 ? h / sigma : std::numeric_limits<double>::infinity();
     CellCoef k{};
     const double hf = std::max(h, h_flow_min);
-    k.k = flow::phi_x(H) * hf * hf * hf / 12.0;
+    const double px = flow::phi_x(H);
+    k.k = px * hf * hf * hf / 12.0;
     k.ht = flow::gap_compliance_hT(h, sigma) + (sigma > 0 ? sigma * ratio * flow::Phi_s(H) : 0.0);
     k.phic = flow::phi_c(h, sigma);
+    if (slopes) {
+      const double dpx = sigma > 0 ? flow::phi_x_slope(H) / sigma : 0.0;
+      k.dk = dpx * hf * hf * hf / 12.0 + (h > h_flow_min ? px * hf * hf / 4.0 : 0.0);
+      k.dht = k.phic + (sigma > 0 ? ratio * flow::Phi_s_slope(H) : 0.0);
+      k.dphic = flow::phi_c_slope(h, sigma);
+    }
     return k;
   };
   // Temperature factor of the Poiseuille conductance (see FilmProblem::temperature_k_cell).
@@ -469,15 +478,7 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   for (int c : D.cell_of) {
     const double h = std::max(pr.h_m[c], floor);
     CellCoef& k = D.coef[c];
-    k = coef_at(h);
-    if (pr.h_m[c] > floor) {  // derivatives for the gap sensitivities (central differences)
-      const double e = 1e-4 * h;
-      const CellCoef a = coef_at(h + e), b = coef_at(std::max(h - e, floor));
-      const double dh = h + e - std::max(h - e, floor);
-      k.dk = (a.k - b.k) / dh;
-      k.dht = (a.ht - b.ht) / dh;
-      k.dphic = (a.phic - b.phic) / dh;
-    }
+    k = coef_at(h, pr.h_m[c] > floor);  // (the derivatives for the gap sensitivities)
     if (per_cell_T) {
       const double Tc = pr.temperature_k_cell[c];
       const double g = Tc == T_ref ? 1.0

@@ -109,6 +109,26 @@ double phi_c(double h_m, double sigma_m) {
   return 0.5 * std::erfc(-(h_m / sigma_m) / std::numbers::sqrt2);
 }
 
+double phi_x_slope(double H) {
+  if (std::isnan(H)) return H;  // bad input stays visible
+  if (H < kMinValidH || std::isinf(H)) return 0.0;
+  return 0.90 * 0.56 * std::exp(-0.56 * H);
+}
+
+double Phi_s_slope(double H) {
+  if (std::isnan(H)) return H;  // bad input stays visible
+  if (H < kMinValidH || std::isinf(H)) return 0.0;
+  if (H <= 5.0) return Phi_s(H) * (0.98 / H - 0.92 + 0.10 * H);
+  return -0.25 * Phi_s(H);
+}
+
+double phi_c_slope(double h_m, double sigma_m) {
+  check_sigma(sigma_m, "phi_c_slope");
+  if (sigma_m == 0.0) return 0.0;
+  const double H = h_m / sigma_m;
+  return std::exp(-0.5 * H * H) * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2) / sigma_m;
+}
+
 double roughness_ratio(double sigma1_m, double sigma2_m) {
   check_sigma(sigma1_m, "roughness_ratio");
   check_sigma(sigma2_m, "roughness_ratio");

@@ -25,6 +25,13 @@ double gap_compliance_hT(double h_m, double sigma_m);
 // d h_T / d h = (1 + erf(H/sqrt 2)) / 2; 1 for sigma == 0, h > 0.
 double phi_c(double h_m, double sigma_m);
 
+// Slopes for the film's gap sensitivities (analytic; 0 below the hold at
+// H = 0.5 and in the smooth limit H = +inf): d phi_x / dH, d Phi_s / dH, and
+// d phi_c / dh = exp(-H^2/2) / (sigma sqrt(2 pi)) (0 for sigma == 0).
+double phi_x_slope(double H);
+double Phi_s_slope(double H);
+double phi_c_slope(double h_m, double sigma_m);
+
 // (sigma1^2 - sigma2^2) / sigma^2 with sigma1 the moving (gear) surface; 0 if both are 0.
 double roughness_ratio(double sigma1_m, double sigma2_m);
 
