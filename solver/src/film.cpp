@@ -411,6 +411,10 @@ std::unique_ptr<LinearSolver> make_solver(const FilmOptions& o) {
   return nullptr;
 }
 
+// Per-cell temperature factor of the Poiseuille conductance, of one fluid and
+// temperature field (see discretize).
+struct TemperatureFactors { std::vector<double> g; };
+
 // Per-cell film coefficients.
 struct CellCoef {
   double k;     // phi_x h^3 / 12 (m^3): Poiseuille coefficient after the Kirchhoff transform
@@ -475,16 +479,38 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   const bool per_cell_T = !pr.temperature_k_cell.empty();
   const double T_ref = pr.temperature_k;
   const double s_ref = per_cell_T ? pr.fluid.density_kg_per_m3(kAtmosphere_Pa, T_ref) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, T_ref) : 1.0;
+  // The factors depend on the fluid and the temperature field alone, which the
+  // march holds for a period of many solves: kept per thread by a hash of both.
+  std::shared_ptr<TemperatureFactors> tf;
+  if (per_cell_T) {
+    std::uint64_t key = 1469598103934665603ull;
+    auto mix = [&](const void* data, std::size_t bytes) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t q = 0; q < bytes; ++q) key = (key ^ b[q]) * 1099511628211ull;
+    };
+    const Fluid& f = pr.fluid;
+    const double fp[] = {T_ref, f.constant_density_kg_per_m3, f.constant_viscosity_pa_s, f.constant_bulk_modulus_pa,
+                         f.constant_reference_pressure_pa};
+    mix(&f.kind, sizeof f.kind);
+    mix(fp, sizeof fp);
+    mix(pr.temperature_k_cell.data(), pr.temperature_k_cell.size() * sizeof(double));
+    tf = per_thread_cached<TemperatureFactors>(key);
+    if (tf->g.size() != static_cast<std::size_t>(n)) {
+      tf->g.assign(n, 1.0);
+      for (int c = 0; c < n; ++c) {  // (every cell: a function of the field alone)
+        const double Tc = pr.temperature_k_cell[c];
+        if (Tc != T_ref && std::isfinite(Tc))
+          tf->g[c] = pr.fluid.density_kg_per_m3(kAtmosphere_Pa, Tc) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, Tc) / s_ref;
+      }
+    }
+  }
   for (int c : D.cell_of) {
     const double h = std::max(pr.h_m[c], floor);
     CellCoef& k = D.coef[c];
     k = coef_at(h, pr.h_m[c] > floor);  // (the derivatives for the gap sensitivities)
-    if (per_cell_T) {
-      const double Tc = pr.temperature_k_cell[c];
-      const double g = Tc == T_ref ? 1.0
-                                   : pr.fluid.density_kg_per_m3(kAtmosphere_Pa, Tc) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, Tc) / s_ref;
-      k.k *= g;
-      k.dk *= g;
+    if (tf) {
+      k.k *= tf->g[c];
+      k.dk *= tf->g[c];
     }
   }
   auto u_xi = [&](int c) { return pr.u_xi_m_per_s.empty() ? 0.0 : pr.u_xi_m_per_s[c]; };

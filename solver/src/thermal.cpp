@@ -176,7 +176,14 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
     it.setMaxIterations(200);
     it.compute(K);
     if (it.info() == Eigen::Success) {
-      x = it.solve(b);
+      // From the temperatures the film was solved with, where it has them
+      // (the march's last field of this step: fewer iterations to the same
+      // tolerance); else from the solids' mean.
+      Eigen::VectorXd x0 = Eigen::VectorXd::Constant(nu, 0.5 * (tp.bushing_temperature_k + tp.gear_temperature_k));
+      if (pr.temperature_k_cell.size() == static_cast<std::size_t>(n))
+        for (int u = 0; u < nu; ++u)
+          if (std::isfinite(pr.temperature_k_cell[cell_of[u]])) x0[u] = pr.temperature_k_cell[cell_of[u]];
+      x = it.solveWithGuess(b, x0);
       solved = it.info() == Eigen::Success && x.allFinite();
     }
   }
