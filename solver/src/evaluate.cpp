@@ -1165,6 +1165,10 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       if (coarse && nrm <= kCoarseSettling) {  // on to the period average from here
         coarse = false;
         last_norm = -1;
+        // near its equilibrium now: Newton-like steps, as after a temperature
+        // update (Case 1B 100 bar 1000 rpm: 3 settling rounds of the average
+        // instead of 4, 8 film solves fewer)
+        dtau = std::max(dtau, 64 * M.period());
         --it;
         continue;
       }
