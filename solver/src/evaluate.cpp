@@ -920,10 +920,10 @@ class Marcher {
   bool turned_film_guess(int to, int g, std::vector<double>* theta, std::vector<double>* p) const {
     const int nsteps = o_.steps_per_period;
     int from = -1;
-    for (int k = 1; k < nsteps && from < 0; ++k) {
-      if (to - k >= 0 && !theta_[to - k][g].empty()) from = to - k;
-      else if (to + k < nsteps && !theta_[to + k][g].empty() && to - k < 0) from = to + k;
-    }
+    for (int s = to - 1; s >= 0 && from < 0; --s)
+      if (!theta_[s][g].empty()) from = s;
+    for (int s = to + 1; s < nsteps && from < 0; ++s)
+      if (!theta_[s][g].empty()) from = s;
     if (from < 0) return false;
     const GapGrid& gt = *steps_[to].gg[g];
     const StructuredGrid& G = gt.grid;
