@@ -332,8 +332,7 @@ class Marcher {
   // ehd_relaxation towards the one of the new pressures; without (the
   // implicit step, which accelerates it itself) it is left as it is. Either
   // way E.deformation_change is the max |u_new - u| and E.u_new u_new.
-  StepEval<N> eval(int step, const Vec& h, const Vec& r, const std::array<std::vector<double>, 2>* theta_guess,
-                   bool relax_deformation = true) {
+  StepEval<N> eval(int step, const Vec& h, const Vec& r, bool relax_deformation = true) {
     const StepGeometry& sg = geometry(step);
     StepEval<N> E;
     E.h_min = std::numeric_limits<double>::infinity();
@@ -373,13 +372,12 @@ class Marcher {
       pr.sigma1_m = d_.gears.roughness_rq_m;
       pr.sigma2_m = d_.bushing.roughness_rq_m;
       // JFO warm start: this step's own last solution (same angle: cavity and
-      // pressure) if any, else the caller's guess (the cavity only)
+      // pressure) if any, else the nearest step's turned with the gear
       if (theta_[step][g].size() == static_cast<std::size_t>(n)) {
         pr.initial_theta = theta_[step][g];
         pr.initial_pressure_pa = p_[step][g];
-      } else if (!turned_film_guess(step, g, &pr.initial_theta, &pr.initial_pressure_pa) && theta_guess &&
-                 (*theta_guess)[g].size() == static_cast<std::size_t>(n)) {
-        pr.initial_theta = (*theta_guess)[g];
+      } else {
+        turned_film_guess(step, g, &pr.initial_theta, &pr.initial_pressure_pa);
       }
       E.film[g] = solve_film(pr, o_.film, &sg.modes[g], &sg.modes[g]);
       ++film_solves_;
@@ -687,8 +685,7 @@ class Marcher {
 
   // One implicit (backward Euler) step from h_prev to the state at `step`'s end.
   // h on entry: the predictor; on return: the state at the end of the step.
-  bool implicit_step(int step, double dt, const Vec& h_prev, Vec& h, StepEval<N>& E, int* iters, std::string* msg,
-                     const std::array<std::vector<double>, 2>* theta_guess) {
+  bool implicit_step(int step, double dt, const Vec& h_prev, Vec& h, StepEval<N>& E, int* iters, std::string* msg) {
     // Newton on h at the current deformation u; once h is in equilibrium
     // there, u moves (accelerate_deformation) and Newton resumes. Done when
     // both the balance and u hold.
@@ -705,7 +702,7 @@ class Marcher {
     Vec last_dh = Vec::Zero();  // the last Newton correction (zero after an EHD update)
     for (int it = 0;; ++it) {
       const Vec r = (h - h_prev) / dt;
-      E = eval(step, h, r, theta_guess, false);
+      E = eval(step, h, r, false);
       *iters = it + 1;
       if (!E.ok) {
         // A failed evaluation after a correction: the correction went too far
@@ -931,15 +928,17 @@ class Marcher {
     const std::vector<double>& ps = p_[from][g];
     if (ts.size() != static_cast<std::size_t>(G.cells()) || ps.size() != ts.size()) return false;
     const int shift = turn_cells(g, G, to - from);
-    theta->assign(G.cells(), 1.0);
-    p->assign(G.cells(), 0.0);
-    for (int j = 0; j < G.n_eta; ++j)
-      for (int i = 0; i < G.n_xi(); ++i) {
-        const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
-        (*theta)[G.index(i, jn)] = ts[G.index(i, j)];
-        (*p)[G.index(i, jn)] = ps[G.index(i, j)];
-      }
+    turned(ts, G, shift, theta);
+    turned(ps, G, shift, p);
     return true;
+  }
+  // A per-cell field of the gear grid G turned by `shift` cells in eta.
+  static void turned(const std::vector<double>& src, const StructuredGrid& G, int shift, std::vector<double>* dst) {
+    dst->resize(src.size());
+    for (int j = 0; j < G.n_eta; ++j) {
+      const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
+      for (int i = 0; i < G.n_xi(); ++i) (*dst)[G.index(i, jn)] = src[G.index(i, j)];
+    }
   }
 
   // Step `to`'s temperature from step `from`'s, turned with the gear: a
@@ -951,14 +950,10 @@ class Marcher {
       const StructuredGrid& G = gt.grid;
       const std::vector<double>& src = T_[from][g];
       if (src.size() != static_cast<std::size_t>(G.cells())) continue;
-      const int shift = turn_cells(g, G, to - from);
       std::vector<double>& dst = T_[to][g];
-      dst.assign(G.cells(), op_.temperature_k);
-      for (int j = 0; j < G.n_eta; ++j)
-        for (int i = 0; i < G.n_xi(); ++i) {
-          const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
-          if (gt.cell_patch[G.index(i, jn)] == kFilmCell) dst[G.index(i, jn)] = src[G.index(i, j)];
-        }
+      turned(src, G, turn_cells(g, G, to - from), &dst);
+      for (int c = 0; c < G.cells(); ++c)
+        if (gt.cell_patch[c] != kFilmCell) dst[c] = op_.temperature_k;
     }
   }
 
@@ -1093,7 +1088,6 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
                                                  : Vec3::Constant(o.initial_gap_m);
     if constexpr (N == 4) h_start[3] = o.initial_state ? o.initial_state->hb_m : o.initial_gap_m;
     Vec h = h_start;
-    std::array<std::vector<double>, 2> theta_guess;
     Mat B = Mat::Zero();
     Vec last_G = Vec::Zero(), last_start = Vec::Zero();
     // line search on the period map: the last accepted start, its residual and the correction taken from it
@@ -1147,7 +1141,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       const int first = coarse ? nsteps - 1 : stride - 1;
       const double nset = coarse ? 1.0 : navg;
       for (int s = first; s < nsteps; s += stride) {
-        StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr);
+        StepEval<N> Es = M.eval(s, h, Vec::Zero());
         if (!Es.ok) { ok = false; break; }
         if (o.thermal) settled[s] = Es;
         Rbar += Es.residual / nset;
@@ -1251,7 +1245,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         if ((s + 1) % stride != 0) M.copy_temperature(s, std::min(nsteps - 1, (s / stride + 1) * stride - 1));
       for (int s = 0; s < nsteps; ++s) {
         if ((s + 1) % stride == 0) continue;
-        const StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr);
+        const StepEval<N> Es = M.eval(s, h, Vec::Zero());
         std::array<ThermalSolution, 2> Ts;
         std::string msg;
         if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) break;  // the march reports what fails
@@ -1278,7 +1272,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         M.reset_ehd_acceleration(s);
         bool pending = false;  // the last update has not been evaluated
         for (int it = 0; it < 8; ++it) {  // (h held: the Anderson map is u's alone)
-          const StepEval<N> Es = M.eval(s, h, Vec::Zero(), nullptr, false);
+          const StepEval<N> Es = M.eval(s, h, Vec::Zero(), false);
           if (!Es.ok && M.retreat_deformation(s)) continue;
           pending = false;
           if (!Es.ok || Es.deformation_change <= o.ehd_tolerance_m) break;
@@ -1321,8 +1315,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         int iters = 0;
         std::string msg;
         h = hp + dt * rate;  // predictor
-        const auto* guess = theta_guess[0].empty() ? nullptr : &theta_guess;
-        bool stepped = M.implicit_step(s, dt, hp, h, E, &iters, &msg, guess);
+        bool stepped = M.implicit_step(s, dt, hp, h, E, &iters, &msg);
         // A step that does not reach equilibrium is retried as 2, then 4
         // substeps (the forcing held at the step's end angle).
         for (int sub = 2; !stepped && sub <= 4; sub *= 2) {
@@ -1330,7 +1323,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           stepped = true;
           for (int k = 0; k < sub && stepped; ++k) {
             Vec h_prev_sub = hs;
-            stepped = M.implicit_step(s, dt / sub, h_prev_sub, hs, E, &iters, &msg, guess);
+            stepped = M.implicit_step(s, dt / sub, h_prev_sub, hs, E, &iters, &msg);
           }
           if (stepped) h = hs;
         }
@@ -1354,20 +1347,6 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         {
           const Mat J = E.film_stiffness + E.contact_stiffness + E.damping / dt;
           monodromy = J.fullPivLu().solve(E.damping / dt) * monodromy;
-        }
-        // warm start of the next JFO solve: this step's theta, turned with the gear by one step
-        for (int g = 0; g < 2; ++g) {
-          const StructuredGrid& G = *E.problem[g].grid;
-          const int shift = (M.pair().angular_velocity(g, 1.0) > 0 ? 1 : -1) * (G.n_eta / M.pair().gear().teeth()) / nsteps;
-          std::vector<double> tg(G.cells(), 1.0);
-          if (!E.film[g].theta.empty())
-            for (int j = 0; j < G.n_eta; ++j)
-              for (int i = 0; i < G.n_xi(); ++i) {
-                // a bushing-fixed cavity seen from the gear frame moves against the rotation
-                const int jn = ((j - shift) % G.n_eta + G.n_eta) % G.n_eta;
-                tg[G.index(i, jn)] = E.film[g].theta[G.index(i, j)];
-              }
-          theta_guess[g] = tg;
         }
         for (int g = 0; g < 2; ++g) {  // accumulate the bushing-frame averages
           const StructuredGrid& G = *E.problem[g].grid;
@@ -1402,7 +1381,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         if (o.verify_step_equilibrium) {
           // the equilibrium at the step's final state and rates (E is the
           // last evaluation, before a last small accepted correction)
-          const StepEval<N> V = M.eval(s, h, rate, nullptr, false);  // (a check: the deformation stays)
+          const StepEval<N> V = M.eval(s, h, rate, false);  // (a check: the deformation stays)
           if (V.ok) {
             rec.verified_residual = M.norm(V.residual);
             rec.block_residual = M.block_norm(V.residual);

@@ -9,6 +9,7 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <cmath>
@@ -336,6 +337,13 @@ class CgSolver final : public LinearSolver {
 // A per-thread cache of up to 64 objects keyed by a matrix-pattern hash,
 // least recently used first out; `analysed` objects keep their ordering and
 // symbolic analysis.
+// FNV-1a over 64-bit words (the per-thread caches' keys).
+struct Fnv1a {
+  std::uint64_t value = 1469598103934665603ull;
+  void mix(std::uint64_t v) { value = (value ^ v) * 1099511628211ull; }
+  void mix(double v) { mix(std::bit_cast<std::uint64_t>(v)); }
+};
+
 template <class Stored, class Made = Stored>
 std::shared_ptr<Stored> per_thread_cached(std::uint64_t key) {
   struct Entry { std::uint64_t key; std::shared_ptr<Stored> object; };
@@ -411,10 +419,6 @@ std::unique_ptr<LinearSolver> make_solver(const FilmOptions& o) {
   return nullptr;
 }
 
-// Per-cell temperature factor of the Poiseuille conductance, of one fluid and
-// temperature field (see discretize).
-struct TemperatureFactors { std::vector<double> g; };
-
 // Per-cell film coefficients.
 struct CellCoef {
   double k;     // phi_x h^3 / 12 (m^3): Poiseuille coefficient after the Kirchhoff transform
@@ -481,26 +485,21 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   const double s_ref = per_cell_T ? pr.fluid.density_kg_per_m3(kAtmosphere_Pa, T_ref) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, T_ref) : 1.0;
   // The factors depend on the fluid and the temperature field alone, which the
   // march holds for a period of many solves: kept per thread by a hash of both.
-  std::shared_ptr<TemperatureFactors> tf;
+  std::shared_ptr<std::vector<double>> tf;
   if (per_cell_T) {
-    std::uint64_t key = 1469598103934665603ull;
-    auto mix = [&](const void* data, std::size_t bytes) {
-      const auto* b = static_cast<const unsigned char*>(data);
-      for (std::size_t q = 0; q < bytes; ++q) key = (key ^ b[q]) * 1099511628211ull;
-    };
     const Fluid& f = pr.fluid;
-    const double fp[] = {T_ref, f.constant_density_kg_per_m3, f.constant_viscosity_pa_s, f.constant_bulk_modulus_pa,
-                         f.constant_reference_pressure_pa};
-    mix(&f.kind, sizeof f.kind);
-    mix(fp, sizeof fp);
-    mix(pr.temperature_k_cell.data(), pr.temperature_k_cell.size() * sizeof(double));
-    tf = per_thread_cached<TemperatureFactors>(key);
-    if (tf->g.size() != static_cast<std::size_t>(n)) {
-      tf->g.assign(n, 1.0);
+    Fnv1a key;
+    key.mix(static_cast<std::uint64_t>(f.kind));
+    for (double v : {T_ref, f.constant_density_kg_per_m3, f.constant_viscosity_pa_s, f.constant_bulk_modulus_pa,
+                     f.constant_reference_pressure_pa})
+      key.mix(v);
+    for (double v : pr.temperature_k_cell) key.mix(v);
+    tf = per_thread_cached<std::vector<double>>(key.value);
+    if (tf->size() != static_cast<std::size_t>(n)) {
+      tf->assign(n, 1.0);
       for (int c = 0; c < n; ++c) {  // (every cell: a function of the field alone)
         const double Tc = pr.temperature_k_cell[c];
-        if (Tc != T_ref && std::isfinite(Tc))
-          tf->g[c] = pr.fluid.density_kg_per_m3(kAtmosphere_Pa, Tc) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, Tc) / s_ref;
+        if (Tc != T_ref) (*tf)[c] = f.density_kg_per_m3(kAtmosphere_Pa, Tc) / f.viscosity_pa_s(kAtmosphere_Pa, Tc) / s_ref;
       }
     }
   }
@@ -509,8 +508,8 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
     CellCoef& k = D.coef[c];
     k = coef_at(h, pr.h_m[c] > floor);  // (the derivatives for the gap sensitivities)
     if (tf) {
-      k.k *= tf->g[c];
-      k.dk *= tf->g[c];
+      k.k *= (*tf)[c];
+      k.dk *= (*tf)[c];
     }
   }
   auto u_xi = [&](int c) { return pr.u_xi_m_per_s.empty() ? 0.0 : pr.u_xi_m_per_s[c]; };
@@ -578,11 +577,11 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
 
 // FNV-1a hash of the Poiseuille matrix's pattern (the solver caches' key).
 std::uint64_t pattern_key(const Discretization& D) {
-  std::uint64_t key = 1469598103934665603ull;
-  auto mix = [&](std::uint64_t v) { key = (key ^ v) * 1099511628211ull; };
-  mix(static_cast<std::uint64_t>(D.cell_of.size()));
-  for (const InteriorFace& f : D.inner) mix((static_cast<std::uint64_t>(D.unknown[f.P]) << 32) | static_cast<std::uint64_t>(D.unknown[f.N]));
-  return key;
+  Fnv1a key;
+  key.mix(static_cast<std::uint64_t>(D.cell_of.size()));
+  for (const InteriorFace& f : D.inner)
+    key.mix((static_cast<std::uint64_t>(D.unknown[f.P]) << 32) | static_cast<std::uint64_t>(D.unknown[f.N]));
+  return key.value;
 }
 
 // JFO / Elrod-Adams complementarity by a semismooth Newton method on one

@@ -4,6 +4,13 @@
 
 namespace egm {
 
+namespace {
+// Does the edge a-b cross the ray from p towards +x? (the even-odd rule's test)
+bool crosses(const Vec2& a, const Vec2& b, Vec2 p) {
+  return (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x;
+}
+}  // namespace
+
 Bounds Polygon::bounds() const {
   Bounds b{1e300, -1e300, 1e300, -1e300};
   for (Vec2 v : pts) {
@@ -70,13 +77,8 @@ bool PolygonIndex::contains(Vec2 p) const {
   if (!poly_ || !(p.y >= ymin_ && p.y < ymax_)) return false;
   const int k = bin(p.y);
   bool in = false;
-  for (int e = start_[k]; e < start_[k + 1]; ++e) {
-    const Vec2& a = poly_->pts[edges_[e][0]];
-    const Vec2& b = poly_->pts[edges_[e][1]];
-    if ((a.y > p.y) != (b.y > p.y) &&
-        p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
-      in = !in;
-  }
+  for (int e = start_[k]; e < start_[k + 1]; ++e)
+    if (crosses(poly_->pts[edges_[e][0]], poly_->pts[edges_[e][1]], p)) in = !in;
   return in;
 }
 
@@ -84,11 +86,7 @@ bool Polygon::contains(Vec2 p) const {
   bool in = false;
   const std::size_t n = pts.size();
   for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vec2& a = pts[i];
-    const Vec2& b = pts[j];
-    if ((a.y > p.y) != (b.y > p.y) &&
-        p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
-      in = !in;
+    if (crosses(pts[i], pts[j], p)) in = !in;
   }
   return in;
 }
