@@ -106,3 +106,41 @@ TEST(Ehd, MultiMaterialBlockDeformsMoreWithTheSamePattern) {
   EXPECT_GT(multi, 1.05 * single);
   EXPECT_GT(corr, 0.95);
 }
+
+// The solid bearing of an asymmetric machine (issue 10): the bushing's body
+// held over its whole back (pressed on its cover). Under a uniform face
+// pressure p a prismatic column held in z at its back and free at its sides
+// is in uniaxial stress, u = p sum(t_i / E_i) over its layers: Case 2's
+// 28 mm aluminium body (71 GPa) and 2 mm lead-bronze face (95 GPa) give
+// 0.4154 um per MPa (the bores run through: still prismatic). The layers'
+// different Poisson ratios (0.33, 0.34) add a small bonded-interface
+// constraint, hence 1 % on the mean and 3 % per panel. Compared with: this
+// closed form.
+TEST(Ehd, SolidBearingCompressesAsAColumnUnderUniformPressure) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
+  ASSERT_TRUE(d.asymmetric());
+  StructureOptions so;  // coarse, for the test's run time
+  so.element_size_m = 2e-3;
+  so.layers = 3;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_ehd_test_cache").string();
+  const DeformationModel model(d, so);
+  ASSERT_TRUE(model.ok()) << model.report();
+  const BushingInfluence* solid = model.solid_bearing();
+  ASSERT_NE(solid, nullptr);
+  const double expected = 1e6 * (28e-3 / 71e9 + 2e-3 / 95e9);
+  const Eigen::VectorXd u = solid->K_face * Eigen::VectorXd::Constant(solid->K_face.cols(), 1e6);
+  double mean = 0, area = 0;
+  for (int k = 0; k < solid->face.panels(); ++k) {
+    mean += u[k] * solid->face.area_m2[k];
+    area += solid->face.area_m2[k];
+    EXPECT_NEAR(u[k], expected, 0.03 * expected) << "panel " << k;
+  }
+  EXPECT_NEAR(mean / area, expected, 0.01 * expected);
+  // the floating block (LP-side support) bends instead: far from a column
+  const Eigen::VectorXd ua = model.bushing().K_face * Eigen::VectorXd::Constant(model.bushing().K_face.cols(), 1e6);
+  EXPECT_GT(ua.maxCoeff(), 3 * expected);
+  // a symmetric machine has no solid bearing
+  const Design sym = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2.toml");
+  ASSERT_FALSE(sym.asymmetric());
+  EXPECT_EQ(DeformationModel(sym, so).solid_bearing(), nullptr);
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 
 namespace egm {
 
@@ -44,6 +45,11 @@ void cell_displacement(const GapGrid& gg, const PanelGrid& F, const Eigen::Vecto
 
 DeformationModel::DeformationModel(const Design& d, const StructureOptions& o)
     : bushing_(bushing_influence(d, o)), gear_(gear_influence(d, o)) {
+  if (d.asymmetric()) {
+    Design solid = d;
+    solid.bushing.constraint = "back_face";
+    solid_ = bushing_influence(solid, o);
+  }
   // The balance areas on the back (PHYSICS.md §1: an area and its force
   // point): disks of that area about their points, over the back panels.
   const PanelGrid& B = bushing_.back;
@@ -66,7 +72,8 @@ DeformationModel::DeformationModel(const Design& d, const StructureOptions& o)
 }
 
 std::string DeformationModel::report() const {
-  return "bushing: " + bushing_.summary.BriefReport() + "; gear: " + gear_.summary.BriefReport();
+  return "bushing: " + bushing_.summary.BriefReport() + "; gear: " + gear_.summary.BriefReport() +
+         (solid_ ? "; solid bearing: " + solid_->summary.BriefReport() : std::string());
 }
 
 PanelLoads DeformationModel::panel_loads(const Design& d, const GearPair& pair,
@@ -142,6 +149,22 @@ void DeformationModel::displacement(const Design& d, const GearPair& pair, const
   for (int g = 0; g < 2; ++g) {
     const Eigen::VectorXd ug = gear_.K_face * L.gear_face_pa[g];
     cell_displacement(*grids[g], bushing_.face, ub, gear_.face, ug, u[g]);
+  }
+}
+
+void DeformationModel::displacement_gap_b(const Design& d, const GearPair& pair,
+                                          const std::array<const GapGrid*, 2>& grids,
+                                          const std::array<const std::vector<double>*, 2>& p_cells,
+                                          const OperatingCondition& op, std::array<std::vector<double>, 2>& u) const {
+  if (!solid_) throw std::logic_error("displacement_gap_b: a symmetric machine has no solid bearing");
+  // the same panel loads as gap A's: the solid bearing's face is the
+  // bushing's mirror image (its grooves too), so its face panels are the
+  // bushing's; the loads on the bushing's back do not apply (held there)
+  const PanelLoads L = panel_loads(d, pair, grids, p_cells, op);
+  const Eigen::VectorXd ub = solid_->K_face * L.bushing_face_pa;
+  for (int g = 0; g < 2; ++g) {
+    const Eigen::VectorXd ug = gear_.K_face * L.gear_face_pa[g];
+    cell_displacement(*grids[g], solid_->face, ub, gear_.face, ug, u[g]);
   }
 }
 

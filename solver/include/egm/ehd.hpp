@@ -6,6 +6,7 @@
 // displacements open the gap: h = h_rigid + h_shape + u_bushing + u_gear.
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,12 +32,29 @@ struct PanelLoads {
 class DeformationModel {
  public:
   // Builds (or loads from the cache) the bushing's and one gear's influence
-  // matrices. ok() false, with summary messages, if the FE model failed.
+  // matrices and, for an asymmetric machine, the solid bearing's. ok() false,
+  // with summary messages, if the FE model failed.
   DeformationModel(const Design& d, const StructureOptions& o);
-  bool ok() const { return bushing_.summary.ok && gear_.summary.ok; }
+  bool ok() const { return bushing_.summary.ok && gear_.summary.ok && (!solid_ || solid_->summary.ok); }
   std::string report() const;
   const BushingInfluence& bushing() const { return bushing_; }
   const GearInfluence& gear() const { return gear_; }
+  // The solid bearing of an asymmetric machine (PHYSICS.md §11): the
+  // bushing's body (outline, bores, layers, materials) pressed on its cover,
+  // i.e. its whole back face held in z (constraint "back_face"), with no
+  // balance areas on its back. Null for a symmetric machine.
+  const BushingInfluence* solid_bearing() const { return solid_ ? &*solid_ : nullptr; }
+  // Gap B's displacement (m, + opens gap B) at every cell of both gears'
+  // grids from gap B's cell pressures, on gap A's grids as gap B is solved
+  // there (the solid bearing's face mirrors the bushing's): the solid
+  // bearing's face from its face loads plus the gears' B faces from theirs.
+  // The gear model holds the gear's mid-face plane (the symmetric machine's
+  // symmetry), so each face deforms under its own face's loads; the
+  // antisymmetric part of unequal A and B loads, in a real gear a bending of
+  // the disc about that plane, is not modelled. Requires solid_bearing().
+  void displacement_gap_b(const Design& d, const GearPair& pair, const std::array<const GapGrid*, 2>& grids,
+                          const std::array<const std::vector<double>*, 2>& p_cells, const OperatingCondition& op,
+                          std::array<std::vector<double>, 2>& u_m) const;
 
   // Displacement (m) at every cell of both gears' grids from the pressures of
   // every cell (Pa absolute: film cells their film pressure, patch cells their
@@ -61,6 +79,7 @@ class DeformationModel {
  private:
   BushingInfluence bushing_;
   GearInfluence gear_;
+  std::optional<BushingInfluence> solid_;
   Eigen::VectorXd back_load_pa_per_pa_hp_, back_load_pa_per_pa_lp_;  // back panels inside the balance areas
 };
 
