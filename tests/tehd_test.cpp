@@ -16,6 +16,7 @@
 #include "egm/design_io.hpp"
 #include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
+#include "egm/gear.hpp"
 
 using namespace egm;
 
@@ -140,4 +141,78 @@ TEST(Tehd, ElasticEvaluationConvergesUnderGridRefinement) {
   EXPECT_NEAR(a.h_min_m / b.h_min_m, 1.0, 4e-2);  // measured 2.3 % (2.7 % before)
   EXPECT_NEAR(a.drain_leakage_m3_per_s / b.drain_leakage_m3_per_s, 1.0, 6e-2);  // measured 2.0 % (4.8 % before): see above
   EXPECT_NEAR(coarse.snapshot_state.h0_m / fine.snapshot_state.h0_m, 1.0, 4e-2);  // measured 0.7 % (2.9 % before)
+}
+
+// The asymmetric machine's two gaps both deform (issue 10: "two gaps ... each with its own film,
+// contact and deformation"): gap A with the floating block and the gears' A
+// faces, gap B with the solid bearing (held over its back) and the gears' B
+// faces, iterated with the march's EHD updates. Case 2 at 0.3 p_ref, 0.78
+// n_ref, inlet 0.05 p_ref; checked at the last step of a short march (a
+// coarse FE mesh, 2 mm x 3 layers; 8 steps, one period after the settling):
+//  - the block's and the gears' equilibria hold at the step's final state;
+//  - gap B is no longer uniform, and its film thickness less its rigid part
+//    is the displacement of its own pressures (film + contact) through
+//    DeformationModel::displacement_gap_b, to the EHD tolerance (the fixed
+//    point), up to a uniform offset: the last accepted Newton correction of
+//    h_B, < 1e-3 of the gap;
+//  - gap B opens everywhere (the solid bearing's compression, ehd_test's
+//    column, and the gears' faces).
+TEST(Tehd, AsymmetricMachineDeformsBothGapsAtTheirOwnPressures) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
+  StructureOptions so;  // coarse, for the test's run time
+  so.element_size_m = 2e-3;
+  so.layers = 3;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
+  auto model = std::make_shared<DeformationModel>(d, so);
+  ASSERT_TRUE(model->ok()) << model->report();
+  ASSERT_NE(model->solid_bearing(), nullptr);
+  ModelOptions o;
+  // JFO: without a cavitation model gap B closed in the settling, its
+  // sub-ambient pressures (down to -28 MPa) pulling its faces in
+  o.film.cavitation = CavitationModel::MassConserving;
+  o.thermal = false;
+  o.steps_per_period = 8;
+  o.max_periods = 1;
+  o.deformation = model;
+  o.verify_step_equilibrium = true;
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
+  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
+  op.speed_rad_per_s = 7800 * kPi / 30;
+  const Result r = evaluate(d, op, o);
+  ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
+  ASSERT_FALSE(r.last_period.empty());
+  const StepRecord& last = r.last_period.back();
+  EXPECT_LE(last.block_residual, o.step_tolerance);
+  EXPECT_LE(last.gear_residual, o.step_tolerance);
+  const Metrics& m = r.metrics;
+  EXPECT_GT(m.gap_b.elastic_deformation_min_m, 0);  // opens everywhere
+  EXPECT_GT(m.gap_b.elastic_deformation_max_m, m.gap_b.elastic_deformation_min_m + 0.1e-6);
+  EXPECT_GT(last.h_max_b_m, last.h_min_b_m + 0.1e-6);
+  // the fixed point of gap B's deformation at the last step
+  const FixedGapResult& b = r.snapshot_b;
+  std::array<std::vector<double>, 2> load, u;
+  for (int g = 0; g < 2; ++g) {
+    load[g] = b.gears[g].film.p_pa;
+    for (std::size_t c = 0; c < load[g].size(); ++c) load[g][c] += r.snapshot_contact_b_pa[g][c];
+  }
+  model->displacement_gap_b(d, GearPair(d.gears), {b.gears[0].gap.get(), b.gears[1].gap.get()}, {&load[0], &load[1]},
+                            op, u);
+  double lo = 1, hi = -1, umean = 0, n = 0;
+  for (int g = 0; g < 2; ++g)
+    for (std::size_t c = 0; c < u[g].size(); ++c) {
+      if (b.gears[g].problem.cell_patch[c] != kFilmCell) continue;
+      const double off = b.gears[g].problem.h_m[c] - u[g][c];  // the rigid h_B (no shaping in Case 2)
+      lo = std::min(lo, off);
+      hi = std::max(hi, off);
+      EXPECT_NEAR(r.snapshot_elastic_deformation_b_m[g][c], u[g][c], 10 * o.ehd_tolerance_m);
+      umean += u[g][c];
+      n += 1;
+    }
+  EXPECT_LT(hi - lo, 10 * o.ehd_tolerance_m) << "gap B less its deformation is not uniform";
+  EXPECT_NEAR(0.5 * (hi + lo), last.hb_m, 1e-3 * last.hb_m);
+  umean /= n;
+  std::printf("gap B: deformation %.3f .. %.3f um (mean %.3f um), h_B %.3f um, h_min/max %.3f / %.3f um\n",
+              m.gap_b.elastic_deformation_min_m * 1e6, m.gap_b.elastic_deformation_max_m * 1e6, umean * 1e6,
+              last.hb_m * 1e6, last.h_min_b_m * 1e6, last.h_max_b_m * 1e6);
 }

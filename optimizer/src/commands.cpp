@@ -318,6 +318,11 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
     std::snprintf(b, sizeof b, "elastic deformation %.3f .. %.3f um over the film (bushing + gears, + opens the gap)\n",
                   m.elastic_deformation_min_m * 1e6, m.elastic_deformation_max_m * 1e6);
     out << b;
+    if (m.asymmetric) {
+      std::snprintf(b, sizeof b, "                   gap B %.3f .. %.3f um (solid bearing + gears' B faces)\n",
+                    m.gap_b.elastic_deformation_min_m * 1e6, m.gap_b.elastic_deformation_max_m * 1e6);
+      out << b;
+    }
   }
   if (m.asymmetric) {  // asymmetric balance: both gaps, the machine = A + B (the table above: gap A)
     const egm::GapMetrics& A = m.gap_a;

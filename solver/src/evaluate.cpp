@@ -203,6 +203,11 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
   return F;
 }
 
+// Per-cell fields of a step's deformable faces, on the gears' grids: gap A's
+// drive and driven gear and, N = 4, gap B's (indices 2, 3).
+template <int N>
+using FaceFields = std::array<std::vector<double>, N == 4 ? 4 : 2>;
+
 // The bushing at one step: films of both gears, contact, and the equilibrium residual.
 // N = 4 (asymmetric): rows/columns 0-2 the floating bushing's equilibria and
 // h0, h1, h2 (gap A), row/column 3 the gears' axial equilibrium and h_B.
@@ -221,7 +226,7 @@ struct StepEval {
   std::array<std::vector<double>, 2> contact_p;
   double h_min = 0, h_max = 0, h_avg = 0;
   double deformation_change = 0;  // max |u_new - u| of the EHD update (m)
-  std::array<std::vector<double>, 2> u_new;  // the deformation of this evaluation's pressures (EHD)
+  FaceFields<N> u_new;  // the deformation of this evaluation's pressures (EHD; N = 4: gap B's too)
   // gap B (N = 4 only): the solid bearing's films of both gears
   double film_force_b = 0, contact_force_b = 0, contact_area_b = 0, contact_friction_power_b = 0;
   std::array<FilmProblem, 2> problem_b;
@@ -240,6 +245,8 @@ class Marcher {
  public:
   using Vec = VecN<N>;
   using Mat = MatN<N>;
+  using Faces = FaceFields<N>;
+  static constexpr int kFaces = N == 4 ? 4 : 2;
   Marcher(const Design& d, const OperatingCondition& op, const ModelOptions& o)
       : d_(d), op_(op), o_(o), pair_(d.gears), plane_{pair_.centre_distance(), pair_.gear().tip_radius()} {
     // With elastic deformation the JFO's exact responses made the march
@@ -432,18 +439,33 @@ class Marcher {
       if (!eval_gap_b(step, h[3], r[3], E)) return E;
     }
     if (o_.deformation && o_.elastic) {  // EHD: update this step's deformation from the new pressures (relaxed)
-      std::array<std::vector<double>, 2> un;
+      Faces un;
       // The faces carry the film pressure and, where the asperities touch,
       // the contact pressure (nominal, as in the balance): both deform them.
-      std::array<std::vector<double>, 2> load;
-      for (int g = 0; g < 2; ++g) {
-        load[g] = E.film[g].p_pa;
-        if (!E.contact_p[g].empty())
-          for (std::size_t c = 0; c < load[g].size(); ++c) load[g][c] += E.contact_p[g][c];
+      auto face_load = [](const FilmSolution& S, const std::vector<double>& pc) {
+        std::vector<double> load = S.p_pa;
+        if (!pc.empty())
+          for (std::size_t c = 0; c < load.size(); ++c) load[c] += pc[c];
+        return load;
+      };
+      {
+        const std::array<std::vector<double>, 2> load{face_load(E.film[0], E.contact_p[0]),
+                                                      face_load(E.film[1], E.contact_p[1])};
+        std::array<std::vector<double>, 2> ua;
+        o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&load[0], &load[1]}, op_, ua);
+        un[0] = std::move(ua[0]);
+        un[1] = std::move(ua[1]);
       }
-      o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&load[0], &load[1]}, op_, un);
+      if constexpr (N == 4) {  // gap B: the solid bearing's face and the gears' B faces
+        const std::array<std::vector<double>, 2> load{face_load(E.film_b[0], E.contact_p_b[0]),
+                                                      face_load(E.film_b[1], E.contact_p_b[1])};
+        std::array<std::vector<double>, 2> ub;
+        o_.deformation->displacement_gap_b(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&load[0], &load[1]}, op_, ub);
+        un[2] = std::move(ub[0]);
+        un[3] = std::move(ub[1]);
+      }
       E.deformation_change = 0;
-      for (int g = 0; g < 2; ++g) {
+      for (int g = 0; g < kFaces; ++g) {
         if (u_[step][g].size() != un[g].size()) u_[step][g].assign(un[g].size(), 0.0);
         for (std::size_t c = 0; c < un[g].size(); ++c) {
           const double du = un[g][c] - u_[step][g][c];
@@ -531,10 +553,10 @@ class Marcher {
   // at 160 bar (a bending mode of gain ~+0.7) and stalled at 2-40 nm where a
   // thin corner's stiff local mode wants a small factor: one factor cannot
   // serve both, the multi-secant update can.
-  void accelerate_deformation(int step, const std::array<std::vector<double>, 2>& un) {
+  void accelerate_deformation(int step, const Faces& un) {
     u_good_[step] = u_[step];  // the last deformation whose evaluation succeeded
     std::vector<double> x, res_u;
-    for (int g = 0; g < 2; ++g) {
+    for (int g = 0; g < kFaces; ++g) {
       if (u_[step][g].size() != un[g].size()) u_[step][g].assign(un[g].size(), 0.0);
       x.insert(x.end(), u_[step][g].begin(), u_[step][g].end());
       for (std::size_t c = 0; c < un[g].size(); ++c) res_u.push_back(un[g][c] - u_[step][g][c]);
@@ -578,7 +600,7 @@ class Marcher {
       H.f.erase(H.f.begin());
     }
     Eigen::Index k = 0;
-    for (int g = 0; g < 2; ++g)
+    for (int g = 0; g < kFaces; ++g)
       for (double& v : u_[step][g]) v = next[k++];
   }
 
@@ -589,7 +611,9 @@ class Marcher {
   // (outline, grooves), and the mirrored problem (the gear turning the other
   // way seen from that side) is the same Reynolds problem. Boundary, groove
   // and tooth-space pressures as gap A's; the bushing's roughness and
-  // contact law; no deformation (rigid solid bearing and gear face) and,
+  // contact law; with the elastic deformation, the solid bearing's and the
+  // gears' B faces' (u_[step][2 + g], DeformationModel::displacement_gap_b,
+  // iterated with gap A's in the EHD updates); no thermal deformation and,
   // with the thermal model, the film at the inlet temperature (isothermal).
   // Fills E's gap-B fields and the members damping_b_, film_stiffness_b_,
   // contact_stiffness_b_ (d F_B / d rate, d F_B / d h_B); false on a failed solve.
@@ -615,8 +639,10 @@ class Marcher {
       pr.u_eta_m_per_s = pa.u_eta_m_per_s;
       pr.h_m.resize(n);
       pr.dhdt_m_per_s.resize(n);
+      const std::vector<double>& ub = u_[step][2 + g];  // gap B's elastic deformation (EHD), if any
+      const bool def = o_.deformation && ub.size() == static_cast<std::size_t>(n);
       for (int c = 0; c < n; ++c) {
-        pr.h_m[c] = hb + sg.shape_h[g][c];
+        pr.h_m[c] = hb + sg.shape_h[g][c] + (def ? ub[c] : 0.0);
         pr.dhdt_m_per_s[c] = rb + sg.shape_dhdt[g][c];
       }
       pr.fluid = d_.fluid;
@@ -693,7 +719,7 @@ class Marcher {
     const bool ehd = o_.deformation && o_.elastic;
     // a failed step leaves the deformation it started from (its retries as
     // substeps start there, not from an iterate that failed)
-    const std::array<std::vector<double>, 2> u_entry = ehd ? u_[step] : std::array<std::vector<double>, 2>{};
+    const Faces u_entry = ehd ? u_[step] : Faces{};
     auto fail = [&]() {
       if (ehd) u_[step] = u_entry;
       return false;
@@ -963,14 +989,15 @@ class Marcher {
   // or outline edge has moved across it) takes the nearest film cell of its
   // row in `from`. Does nothing without a deformation at `from`.
   void copy_deformation(int to, int from) {
-    for (int g = 0; g < 2; ++g) {
+    for (int f = 0; f < kFaces; ++f) {
+      const int g = f % 2;  // (gap B's faces on gap A's grids)
       const GapGrid& gt = *geometry(to).gg[g];
       const GapGrid& gf = *geometry(from).gg[g];
       const StructuredGrid& G = gt.grid;
-      const std::vector<double>& src = u_[from][g];
+      const std::vector<double>& src = u_[from][f];
       if (src.size() != static_cast<std::size_t>(G.cells())) continue;
       const int shift = turn_cells(g, G, to - from);
-      std::vector<double>& dst = u_[to][g];
+      std::vector<double>& dst = u_[to][f];
       dst.assign(G.cells(), 0.0);
       for (int j = 0; j < G.n_eta; ++j)
         for (int i = 0; i < G.n_xi(); ++i) {
@@ -998,7 +1025,7 @@ class Marcher {
   }
   bool retreat_deformation(int step) {
     if (u_good_[step][0].empty()) return false;
-    for (int g = 0; g < 2; ++g)
+    for (int g = 0; g < kFaces; ++g)
       for (std::size_t c = 0; c < u_[step][g].size(); ++c) u_[step][g][c] = 0.5 * (u_[step][g][c] + u_good_[step][g][c]);
     ehd_history_[step] = EhdHistory{};
     return true;
@@ -1017,7 +1044,7 @@ class Marcher {
   double period() const { return period_s_; }
   int film_solves() const { return film_solves_; }
   const Vec3& balance() const { return balance_; }
-  const std::vector<std::array<std::vector<double>, 2>>& deformation() const { return u_; }
+  const std::vector<Faces>& deformation() const { return u_; }
   double sigma() const { return sigma_; }
   StepGeometry& step_geometry(int s) { return steps_[s]; }
 
@@ -1037,14 +1064,14 @@ class Marcher {
   double damping_b_ = 0, film_stiffness_b_ = 0, contact_stiffness_b_ = 0;  // gap B, of the last eval
   double omega_ = 0, period_s_ = 0, dt_ = 0, contact_threshold_ = 0;
   std::vector<StepGeometry> steps_;
-  std::vector<std::array<std::vector<double>, 2>> u_;  // EHD deformation per step of the period
+  std::vector<Faces> u_;  // EHD deformation per step of the period (N = 4: gap B's too)
   // Anderson history of the EHD update per step: iterates u and residuals
   // u_new - u, oldest first (kEhdAndersonDepth differences at most)
   struct EhdHistory {
     std::vector<std::vector<double>> x, f;
   };
   std::vector<EhdHistory> ehd_history_;
-  std::vector<std::array<std::vector<double>, 2>> u_good_;  // u before the last EHD update, per step
+  std::vector<Faces> u_good_;  // u before the last EHD update, per step
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
   std::vector<std::array<std::vector<double>, 2>> theta_b_;  // the same for gap B (asymmetric)
   std::vector<std::array<std::vector<double>, 2>> p_, p_b_;  // and their pressures (every cell), with them
@@ -1437,6 +1464,10 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           rec.torque_b_nm = fb.torque_nm + E.contact_friction_power_b / op.speed_rad_per_s;
           rec.cavitated_area_fraction_b = fb.cavitated_area_fraction;
           rec.net_flow_error = std::max(rec.net_flow_error, fb.net_flow_error);
+          if (s == nsteps - 1) {
+            res.snapshot_b = fb;
+            res.snapshot_contact_b_pa = E.contact_p_b;
+          }
         }
         if (o.thermal) {
           double area = 0, tsum = 0;
@@ -1685,12 +1716,13 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     res.thermal_time_in_seconds = M.thermal_time();
     // Range over the film cells of the period of a per-step field (elastic or
     // thermal deformation); 0, 0 if it has none.
-    auto film_range = [&](const std::vector<std::array<std::vector<double>, 2>>& field, double* lo, double* hi) {
+    // over the film cells of faces f0, f0 + 1 (N = 4 elastic: 2 for gap B's)
+    auto film_range = [&](const auto& field, double* lo, double* hi, int f0 = 0) {
       *lo = std::numeric_limits<double>::infinity();
       *hi = -*lo;
       for (int s = 0; s < nsteps; ++s)
         for (int g = 0; g < 2; ++g) {
-          const std::vector<double>& u = field[s][g];
+          const std::vector<double>& u = field[s][f0 + g];
           const std::vector<int>& patch = M.step_geometry(s).gg[g]->cell_patch;
           for (std::size_t c = 0; c < u.size() && c < patch.size(); ++c)
             if (patch[c] == kFilmCell) {
@@ -1702,7 +1734,13 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     };
     if (o.deformation && o.elastic) {
       film_range(M.deformation(), &m.elastic_deformation_min_m, &m.elastic_deformation_max_m);
-      res.snapshot_elastic_deformation_m = M.deformation()[nsteps - 1];
+      res.snapshot_elastic_deformation_m = {M.deformation()[nsteps - 1][0], M.deformation()[nsteps - 1][1]};
+      if constexpr (N == 4) {
+        m.gap_a.elastic_deformation_min_m = m.elastic_deformation_min_m;
+        m.gap_a.elastic_deformation_max_m = m.elastic_deformation_max_m;
+        film_range(M.deformation(), &m.gap_b.elastic_deformation_min_m, &m.gap_b.elastic_deformation_max_m, 2);
+        res.snapshot_elastic_deformation_b_m = {M.deformation()[nsteps - 1][2], M.deformation()[nsteps - 1][3]};
+      }
     }
     if (M.thermal_deformation()) {
       film_range(M.thermal_deformation_field(), &m.thermal_deformation_min_m, &m.thermal_deformation_max_m);

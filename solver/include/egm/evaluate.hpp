@@ -163,6 +163,8 @@ struct GapMetrics {
   double drain_leakage_m3_per_s = 0, torque_nm = 0;
   double film_force_n = 0, contact_force_n = 0;  // period means, on the gears' faces
   double contact_area_percent = 0, cavitated_area_percent = 0;
+  // elastic deformation over the gap's film cells in the last period (m, + opens the gap; 0 without)
+  double elastic_deformation_min_m = 0, elastic_deformation_max_m = 0;
 };
 
 struct Metrics {                        // over the last period; per interface unless "machine"
@@ -226,6 +228,11 @@ struct Result {
   std::array<std::vector<double>, 2> mean_temperature_k;  // film passages, thermal only (else empty)
   std::array<std::vector<double>, 2> snapshot_thermal_deformation_m;  // at the snapshot step (film cells; else empty)
   std::array<std::vector<double>, 2> snapshot_elastic_deformation_m;  // at the snapshot step (film cells; else empty)
+  // Gap B (asymmetric machines; else empty): its fields, contact pressure and
+  // elastic deformation (solid bearing + gears' B faces) at the snapshot step
+  FixedGapResult snapshot_b;
+  std::array<std::vector<double>, 2> snapshot_contact_b_pa;
+  std::array<std::vector<double>, 2> snapshot_elastic_deformation_b_m;
   double thermal_time_in_seconds = 0;   // energy-equation solves
 };
 

@@ -88,7 +88,9 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                   {"total_power_w", g.total_power_w}, {"drain_leakage_l_per_min", g.drain_leakage_m3_per_s * 6e4},
                   {"lateral_torque_nm", g.torque_nm}, {"film_force_n", g.film_force_n},
                   {"contact_force_n", g.contact_force_n}, {"contact_area_percent", g.contact_area_percent},
-                  {"cavitated_area_percent", g.cavitated_area_percent}};
+                  {"cavitated_area_percent", g.cavitated_area_percent},
+                  {"elastic_deformation_min_um", g.elastic_deformation_min_m * 1e6},
+                  {"elastic_deformation_max_um", g.elastic_deformation_max_m * 1e6}};
     };
     j["balance"] = "asymmetric";
     j["end_state_hb_um"] = r.snapshot_state.hb_m * 1e6;
