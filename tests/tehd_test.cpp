@@ -9,6 +9,8 @@
 // the largest gap must grow.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -215,4 +217,58 @@ TEST(Tehd, AsymmetricMachineDeformsBothGapsAtTheirOwnPressures) {
   std::printf("gap B: deformation %.3f .. %.3f um (mean %.3f um), h_B %.3f um, h_min/max %.3f / %.3f um\n",
               m.gap_b.elastic_deformation_min_m * 1e6, m.gap_b.elastic_deformation_max_m * 1e6, umean * 1e6,
               last.hb_m * 1e6, last.h_min_b_m * 1e6, last.h_max_b_m * 1e6);
+}
+
+// With the thermal model gap B's films have their own temperatures: the
+// solid bearing's films heat up from their own shear and asperity friction.
+// Checks, at the converged state (Case 2 at 0.3 p_ref, 0.78 n_ref, JFO, 8
+// steps, rigid):
+// - each gap-B film is solved at the temperatures of its own energy equation
+//   (the field its Reynolds problem used against the energy equation
+//   re-solved at the snapshot: within the thermal tolerance, the fixed point);
+// - each gap-B thermal solution's energy balance is exact and the heat it
+//   generates is gap B's mechanical power (shear + asperity friction +
+//   leakage power of the same step, computed from the film's pressure and
+//   flow fields) to 5 %, as for gap A (thermal_test);
+// - gap B runs hotter than the inlet.
+TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
+  ModelOptions o;  // thermal, JFO
+  ASSERT_TRUE(o.thermal);
+  o.film.cavitation = CavitationModel::MassConserving;
+  o.steps_per_period = 8;
+  o.max_periods = 20;  // converges in 14 (the temperatures and h_B settle together)
+  OperatingCondition op;  // 0.3 p_ref, 0.78 n_ref, inlet 0.05 p_ref (REFERENCE_CASES.md)
+  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
+  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
+  op.speed_rad_per_s = 7800 * kPi / 30;
+  const Result r = evaluate(d, op, o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  const Metrics& m = r.metrics;
+  ASSERT_TRUE(m.asymmetric);
+  const StepRecord& last = r.last_period.back();
+  double generated = 0;
+  for (int g = 0; g < 2; ++g) {
+    const GearGapResult& G = r.snapshot_b.gears[g];
+    const ThermalSolution& T = G.thermal;
+    ASSERT_TRUE(T.ok()) << T.message;
+    ASSERT_EQ(G.problem.temperature_k_cell.size(), G.problem.h_m.size()) << "gap B's film solved isothermal";
+    EXPECT_LT(T.balance_error, 1e-8);
+    generated += T.generated_w();
+    double worst = 0;
+    for (std::size_t c = 0; c < G.problem.h_m.size(); ++c)
+      if (G.problem.cell_patch[c] == kFilmCell)
+        worst = std::max(worst, std::abs(T.temperature_k[c] - G.problem.temperature_k_cell[c]));
+    EXPECT_LE(worst, o.thermal_tolerance_k) << "gear " << g;
+  }
+  const double mech = last.shear_power_b_w + last.leakage_power_b_w;
+  constexpr double kPowerTol = 0.05;  // flow-factor dissipation vs the mechanical power, mixed film (as gap A's)
+  EXPECT_NEAR(generated, mech, kPowerTol * mech);
+  EXPECT_GT(m.gap_b.mean_film_temperature_k, op.temperature_k + 2);
+  EXPECT_GT(m.gap_b.max_film_temperature_k, m.gap_b.mean_film_temperature_k);
+  EXPECT_GT(last.max_film_temperature_b_k, op.temperature_k);
+  std::printf("gap B: %.2f / %.2f C max / mean (gap A %.2f / %.2f C); heat %.1f W against %.1f W of power; h_B %.3f um\n",
+              m.gap_b.max_film_temperature_k - 273.15, m.gap_b.mean_film_temperature_k - 273.15,
+              m.gap_a.max_film_temperature_k - 273.15, m.gap_a.mean_film_temperature_k - 273.15, generated, mech,
+              last.hb_m * 1e6);
 }

@@ -288,6 +288,9 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 r.message.empty() ? "" : ": ", r.message.c_str(), r.periods, r.periodic_error, r.film_solves,
                 r.wall_time_in_seconds);
   out << b;
+  if (r.status == egm::EvalStatus::NotPeriodic)  // what a user can do about it
+    out << "                   (the metrics below are the last period's; more periods: --max-periods "
+        << 2 * a.max_periods << ")\n";
   std::snprintf(b, sizeof b,
                 "gap                h0 %.3f  h1 %.3f  h2 %.3f um (end of period); h min/avg/max %.3f / %.3f / %.3f um\n"
                 "                   GNI %.3f (max %.3f), Lambda %.2f, contact %.2f %%, cavitated %.2f %% of the film\n",
@@ -355,6 +358,11 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                   m.heat_generated_w, m.heat_convected_w, m.heat_to_solids_w, m.heat_balance_error, m.thermal_updates,
                   m.temperature_change_k, r.thermal_time_in_seconds);
     out << b;
+    if (m.asymmetric) {
+      std::snprintf(b, sizeof b, "                   gap B (solid bearing): max %.2f C, mean %.2f C (above: gap A)\n",
+                    m.gap_b.max_film_temperature_k - 273.15, m.gap_b.mean_film_temperature_k - 273.15);
+      out << b;
+    }
     if (o.deformation && o.thermal) {
       std::snprintf(b, sizeof b,
                     "thermal deformation %.3f .. %.3f um over the film (+ opens the gap); face rise above the bulk: "

@@ -247,6 +247,8 @@ class Marcher {
   using Mat = MatN<N>;
   using Faces = FaceFields<N>;
   static constexpr int kFaces = N == 4 ? 4 : 2;
+  // a step's film temperatures, face by face as Faces (N = 4: gap B's at 2, 3)
+  using Thermals = std::array<ThermalSolution, kFaces>;
   Marcher(const Design& d, const OperatingCondition& op, const ModelOptions& o)
       : d_(d), op_(op), o_(o), pair_(d.gears), plane_{pair_.centre_distance(), pair_.gear().tip_radius()} {
     // With elastic deformation the JFO's exact responses made the march
@@ -613,8 +615,9 @@ class Marcher {
   // and tooth-space pressures as gap A's; the bushing's roughness and
   // contact law; with the elastic deformation, the solid bearing's and the
   // gears' B faces' (u_[step][2 + g], DeformationModel::displacement_gap_b,
-  // iterated with gap A's in the EHD updates); no thermal deformation and,
-  // with the thermal model, the film at the inlet temperature (isothermal).
+  // iterated with gap A's in the EHD updates); with the thermal model, its
+  // own film temperatures (T_[step][2 + g], solve_thermal), but no thermal
+  // deformation.
   // Fills E's gap-B fields and the members damping_b_, film_stiffness_b_,
   // contact_stiffness_b_ (d F_B / d rate, d F_B / d h_B); false on a failed solve.
   bool eval_gap_b(int step, double hb, double rb, StepEval<N>& E) {
@@ -647,6 +650,7 @@ class Marcher {
       }
       pr.fluid = d_.fluid;
       pr.temperature_k = op_.temperature_k;
+      if (o_.thermal && T_[step][2 + g].size() == static_cast<std::size_t>(n)) pr.temperature_k_cell = T_[step][2 + g];
       pr.sigma1_m = d_.gears.roughness_rq_m;
       pr.sigma2_m = d_.bushing.roughness_rq_m;
       if (theta_b_[step][g].size() == static_cast<std::size_t>(n)) {
@@ -789,41 +793,53 @@ class Marcher {
     return fail();
   }
 
-  // Energy equation of both gears' films of an evaluated step (PHYSICS.md §10).
-  bool solve_thermal(const StepEval<N>& E, std::array<ThermalSolution, 2>& out, std::string* msg) {
+  // Energy equation of both gears' films of an evaluated step (PHYSICS.md
+  // §10); N = 4: gap B's too (out[2 + g]; the solid bearing is of the
+  // bushing's material, so the same walls).
+  bool solve_thermal(const StepEval<N>& E, Thermals& out, std::string* msg) {
     const auto t0 = Clock::now();
     bool ok = true;
-    for (int g = 0; g < 2; ++g) {
-      const FilmProblem& pr = E.problem[g];
+    for (int f = 0; f < kFaces; ++f) {
+      const int g = f % 2;
+      const bool gap_b = f >= 2;
+      const FilmProblem& pr = gap_b ? E.problem_b[g] : E.problem[g];
+      const FilmSolution& S = gap_b ? E.film_b[g] : E.film[g];
+      const std::vector<double>& pc = gap_b ? E.contact_p_b[g] : E.contact_p[g];
       std::vector<double> heat;
       if (contact_.active()) {
-        heat.assign(E.contact_p[g].size(), 0.0);
+        heat.assign(pc.size(), 0.0);
         for (std::size_t c = 0; c < heat.size(); ++c)
-          heat[c] = d_.contact.friction_coefficient * E.contact_p[g][c] * std::abs(pr.u_eta_m_per_s[c]);
+          heat[c] = d_.contact.friction_coefficient * pc[c] * std::abs(pr.u_eta_m_per_s[c]);
       }
-      const ThermalProblem tp = make_gap_thermal_problem(d_, op_, pr, E.film[g], o_.film, heat.empty() ? nullptr : &heat,
-                                                         o_.thermal_options);
-      out[g] = solve_film_temperature(tp, o_.thermal_options);
-      bushing_conductance_ = tp.bushing_conductance_w_per_m2k;
-      gear_conductance_ = tp.gear_conductance_w_per_m2k;
-      if (!out[g].ok()) { ok = false; *msg = std::string(g == 0 ? "drive" : "driven") + " gear thermal: " + out[g].message; }
+      const ThermalProblem tp =
+          make_gap_thermal_problem(d_, op_, pr, S, o_.film, heat.empty() ? nullptr : &heat, o_.thermal_options);
+      out[f] = solve_film_temperature(tp, o_.thermal_options);
+      if (!gap_b) {
+        bushing_conductance_ = tp.bushing_conductance_w_per_m2k;
+        gear_conductance_ = tp.gear_conductance_w_per_m2k;
+      }
+      if (!out[f].ok()) {
+        ok = false;
+        *msg = std::string(gap_b ? "gap B (solid bearing), " : "") + (g == 0 ? "drive" : "driven") +
+               " gear thermal: " + out[f].message;
+      }
     }
     thermal_time_ += std::chrono::duration<double>(Clock::now() - t0).count();
     return ok;
   }
   // Replace step s's temperature fields by the solutions' film temperatures
   // (non-film cells keep the inlet value); returns the max change (K).
-  double set_temperature(int step, const std::array<ThermalSolution, 2>& T, double relax = 1.0) {
+  double set_temperature(int step, const Thermals& T, double relax = 1.0) {
     double dT = 0;
-    for (int g = 0; g < 2; ++g) {
-      const GapGrid& gg = *geometry(step).gg[g];
+    for (int f = 0; f < kFaces; ++f) {
+      const GapGrid& gg = *geometry(step).gg[f % 2];
       const std::size_t n = gg.cell_patch.size();
-      std::vector<double>& cur = T_[step][g];
+      std::vector<double>& cur = T_[step][f];
       if (cur.size() != n) cur.assign(n, op_.temperature_k);
       for (std::size_t c = 0; c < n; ++c) {
-        if (gg.cell_patch[c] != kFilmCell || !std::isfinite(T[g].temperature_k[c])) continue;
-        dT = std::max(dT, std::abs(T[g].temperature_k[c] - cur[c]));
-        cur[c] += relax * (T[g].temperature_k[c] - cur[c]);
+        if (gg.cell_patch[c] != kFilmCell || !std::isfinite(T[f].temperature_k[c])) continue;
+        dT = std::max(dT, std::abs(T[f].temperature_k[c] - cur[c]));
+        cur[c] += relax * (T[f].temperature_k[c] - cur[c]);
       }
     }
     return dT;
@@ -831,20 +847,21 @@ class Marcher {
   double thermal_time() const { return thermal_time_; }
   // The unrelaxed change set_temperature(step, T) would make, cell by cell
   // (film cells, in its order), appended to r.
-  void append_temperature_change(int step, const std::array<ThermalSolution, 2>& T, std::vector<double>* r) {
-    for (int g = 0; g < 2; ++g) {
-      const GapGrid& gg = *geometry(step).gg[g];
-      const std::vector<double>& cur = T_[step][g];
+  void append_temperature_change(int step, const Thermals& T, std::vector<double>* r) {
+    for (int f = 0; f < kFaces; ++f) {
+      const GapGrid& gg = *geometry(step).gg[f % 2];
+      const std::vector<double>& cur = T_[step][f];
       for (std::size_t c = 0; c < gg.cell_patch.size(); ++c) {
-        if (gg.cell_patch[c] != kFilmCell || !std::isfinite(T[g].temperature_k[c])) continue;
-        r->push_back(T[g].temperature_k[c] - (cur.size() == gg.cell_patch.size() ? cur[c] : op_.temperature_k));
+        if (gg.cell_patch[c] != kFilmCell || !std::isfinite(T[f].temperature_k[c])) continue;
+        r->push_back(T[f].temperature_k[c] - (cur.size() == gg.cell_patch.size() ? cur[c] : op_.temperature_k));
       }
     }
   }
 
   // Thermal deformation: heat fluxes into the solids of the steps of one
   // update round, then the new face temperature rises and displacements.
-  void add_solid_heat(const StepEval<N>& E, int step, const std::array<ThermalSolution, 2>& T) {
+  // (gap A's films only: gap B has no thermal deformation)
+  void add_solid_heat(const StepEval<N>& E, int step, const Thermals& T) {
     if (!thermal_deformation()) return;
     const PanelGrid& F = o_.deformation->bushing().face;
     for (int g = 0; g < 2; ++g) {
@@ -971,12 +988,13 @@ class Marcher {
   // bushing-fixed field seen from the gear frame moves against the rotation
   // by the cells the gear turns between the two steps.
   void copy_temperature(int to, int from) {
-    for (int g = 0; g < 2; ++g) {
+    for (int f = 0; f < kFaces; ++f) {
+      const int g = f % 2;
       const GapGrid& gt = *geometry(to).gg[g];
       const StructuredGrid& G = gt.grid;
-      const std::vector<double>& src = T_[from][g];
+      const std::vector<double>& src = T_[from][f];
       if (src.size() != static_cast<std::size_t>(G.cells())) continue;
-      std::vector<double>& dst = T_[to][g];
+      std::vector<double>& dst = T_[to][f];
       turned(src, G, turn_cells(g, G, to - from), &dst);
       for (int c = 0; c < G.cells(); ++c)
         if (gt.cell_patch[c] != kFilmCell) dst[c] = op_.temperature_k;
@@ -1075,7 +1093,7 @@ class Marcher {
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
   std::vector<std::array<std::vector<double>, 2>> theta_b_;  // the same for gap B (asymmetric)
   std::vector<std::array<std::vector<double>, 2>> p_, p_b_;  // and their pressures (every cell), with them
-  std::vector<std::array<std::vector<double>, 2>> T_;  // film temperature per step of the period (thermal)
+  std::vector<Faces> T_;  // film temperature per step of the period (thermal; N = 4: gap B's films too)
   double thermal_time_ = 0;
   // thermal deformation: per step displacements; the fluxes of the current
   // round (bushing face panels, W; gear rings, W and m^2); face rises (K)
@@ -1246,7 +1264,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     double dT = 0;
     for (int s = stride - 1; s < nsteps; s += stride) {
       const StepEval<N>& Es = settled[s];  // evaluated at the settled state
-      std::array<ThermalSolution, 2> Ts;
+      typename Marcher<N>::Thermals Ts;
       std::string msg;
       if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) { dT = 0; break; }  // the march reports what fails
       dT = std::max(dT, M.set_temperature(s, Ts, round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation)));
@@ -1273,7 +1291,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       for (int s = 0; s < nsteps; ++s) {
         if ((s + 1) % stride == 0) continue;
         const StepEval<N> Es = M.eval(s, h, Vec::Zero());
-        std::array<ThermalSolution, 2> Ts;
+        typename Marcher<N>::Thermals Ts;
         std::string msg;
         if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) break;  // the march reports what fails
         M.set_temperature(s, Ts);
@@ -1337,7 +1355,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
                                                          : M.geometry(nsteps - 1).gg[g]->grid.cells();
         for (auto* v : {&acc_h, &acc_p, &acc_c, &acc_t, &acc_n, &acc_np, &acc_T}) (*v)[g].assign(nc, 0.0);
       }
-      std::vector<std::array<ThermalSolution, 2>> period_T(o.thermal ? nsteps : 0);
+      std::vector<typename Marcher<N>::Thermals> period_T(o.thermal ? nsteps : 0);
       for (int s = 0; s < nsteps; ++s) {
         int iters = 0;
         std::string msg;
@@ -1485,6 +1503,20 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
             rec.heat_to_solids_w += Ts.bushing_heat_w + Ts.gear_heat_w;
           }
           rec.mean_film_temperature_k = area > 0 ? tsum / area : 0;
+          if constexpr (N == 4) {  // gap B's films
+            double area_b = 0, tsum_b = 0;
+            for (int g = 0; g < 2; ++g) {
+              const ThermalSolution& Ts = period_T[s][2 + g];
+              double a = 0;
+              for (int c = 0; c < static_cast<int>(E.problem_b[g].cell_patch.size()); ++c)
+                if (E.problem_b[g].cell_patch[c] == kFilmCell) a += E.problem_b[g].film_area(c);
+              area_b += a;
+              tsum_b += a * Ts.mean_temperature_k;
+              rec.max_film_temperature_b_k = std::max(rec.max_film_temperature_b_k, Ts.max_temperature_k);
+              if (s == nsteps - 1) res.snapshot_b.gears[g].thermal = Ts;
+            }
+            rec.mean_film_temperature_b_k = area_b > 0 ? tsum_b / area_b : 0;
+          }
         }
         period.push_back(rec);
         res.history.push_back(rec);
@@ -1773,7 +1805,11 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         b.contact_force_n += r.contact_force_b_n / n;
         b.contact_area_percent += 100 * r.contact_area_fraction_b / n;
         b.cavitated_area_percent += 100 * r.cavitated_area_fraction_b / n;
+        b.max_film_temperature_k = std::max(b.max_film_temperature_k, r.max_film_temperature_b_k);
+        b.mean_film_temperature_k += r.mean_film_temperature_b_k / n;
       }
+      a.max_film_temperature_k = m.max_film_temperature_k;
+      a.mean_film_temperature_k = m.mean_film_temperature_k;
       a.shear_power_w = m.shear_power_w;
       a.leakage_power_w = m.leakage_power_w;
       a.total_power_w = m.total_power_w;

@@ -154,6 +154,7 @@ struct StepRecord {
   double h_min_b_m = 0, h_max_b_m = 0, h_avg_b_m = 0;
   double drain_leakage_b_m3_per_s = 0, leakage_power_b_w = 0, shear_power_b_w = 0, torque_b_nm = 0;
   double contact_area_fraction_b = 0, cavitated_area_fraction_b = 0;
+  double max_film_temperature_b_k = 0, mean_film_temperature_b_k = 0;  // thermal only
 };
 
 // One lateral gap of an asymmetric machine over the last period (both gears).
@@ -165,6 +166,9 @@ struct GapMetrics {
   double contact_area_percent = 0, cavitated_area_percent = 0;
   // elastic deformation over the gap's film cells in the last period (m, + opens the gap; 0 without)
   double elastic_deformation_min_m = 0, elastic_deformation_max_m = 0;
+  // film temperature over the last period (K; 0 when isothermal): max over
+  // steps and cells, mean film-area weighted
+  double max_film_temperature_k = 0, mean_film_temperature_k = 0;
 };
 
 struct Metrics {                        // over the last period; per interface unless "machine"
@@ -229,7 +233,8 @@ struct Result {
   std::array<std::vector<double>, 2> snapshot_thermal_deformation_m;  // at the snapshot step (film cells; else empty)
   std::array<std::vector<double>, 2> snapshot_elastic_deformation_m;  // at the snapshot step (film cells; else empty)
   // Gap B (asymmetric machines; else empty): its fields, contact pressure and
-  // elastic deformation (solid bearing + gears' B faces) at the snapshot step
+  // elastic deformation (solid bearing + gears' B faces) at the snapshot step;
+  // with the thermal model its films' temperatures (snapshot_b.gears[g].thermal)
   FixedGapResult snapshot_b;
   std::array<std::vector<double>, 2> snapshot_contact_b_pa;
   std::array<std::vector<double>, 2> snapshot_elastic_deformation_b_m;

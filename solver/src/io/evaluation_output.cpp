@@ -90,7 +90,9 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                   {"contact_force_n", g.contact_force_n}, {"contact_area_percent", g.contact_area_percent},
                   {"cavitated_area_percent", g.cavitated_area_percent},
                   {"elastic_deformation_min_um", g.elastic_deformation_min_m * 1e6},
-                  {"elastic_deformation_max_um", g.elastic_deformation_max_m * 1e6}};
+                  {"elastic_deformation_max_um", g.elastic_deformation_max_m * 1e6},
+                  {"max_film_temperature_c", g.max_film_temperature_k > 0 ? g.max_film_temperature_k - 273.15 : 0.0},
+                  {"mean_film_temperature_c", g.mean_film_temperature_k > 0 ? g.mean_film_temperature_k - 273.15 : 0.0}};
     };
     j["balance"] = "asymmetric";
     j["end_state_hb_um"] = r.snapshot_state.hb_m * 1e6;
@@ -119,7 +121,8 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     const bool asym = r.metrics.asymmetric;
     if (asym)
       csv << ",hb_um,dhb_um_per_s,film_force_b_n,contact_force_b_n,block_residual,gear_residual,h_min_b_um,h_avg_b_um,"
-             "h_max_b_um,drain_leakage_b_l_per_min,leakage_power_b_w,shear_power_b_w,torque_b_nm,contact_area_b_percent";
+             "h_max_b_um,drain_leakage_b_l_per_min,leakage_power_b_w,shear_power_b_w,torque_b_nm,contact_area_b_percent,"
+             "max_film_temperature_b_c,mean_film_temperature_b_c";
     csv << '\n';
     for (const StepRecord& s : r.history) {
       csv << s.period << ',' << s.phi_deg << ',' << s.h_m[0] * 1e6 << ',' << s.h_m[1] * 1e6 << ',' << s.h_m[2] * 1e6 << ','
@@ -135,7 +138,9 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
         csv << ',' << s.hb_m * 1e6 << ',' << s.dhb_m_per_s * 1e6 << ',' << s.film_force_b_n << ',' << s.contact_force_b_n
             << ',' << s.block_residual << ',' << s.gear_residual << ',' << s.h_min_b_m * 1e6 << ',' << s.h_avg_b_m * 1e6
             << ',' << s.h_max_b_m * 1e6 << ',' << s.drain_leakage_b_m3_per_s * 6e4 << ',' << s.leakage_power_b_w << ','
-            << s.shear_power_b_w << ',' << s.torque_b_nm << ',' << 100 * s.contact_area_fraction_b;
+            << s.shear_power_b_w << ',' << s.torque_b_nm << ',' << 100 * s.contact_area_fraction_b << ','
+            << (o.thermal ? s.max_film_temperature_b_k - 273.15 : 0.0) << ','
+            << (o.thermal ? s.mean_film_temperature_b_k - 273.15 : 0.0);
       csv << '\n';
     }
   }
