@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "egm/design_io.hpp"
 #include "egm/evaluate.hpp"
+#include "egm/fixed_gap.hpp"
 
 using namespace egm;
 namespace fs = std::filesystem;
@@ -189,4 +191,73 @@ TEST(Asymmetric, SymmetricDesignHasNoGapB) {
   EXPECT_EQ(r.metrics.gap_b.total_power_w, 0);
   EXPECT_NEAR(r.metrics.machine_total_power_w, 2 * r.metrics.total_power_w, 1e-9);
   for (const StepRecord& s : r.history) EXPECT_EQ(s.hb_m, 0);
+}
+
+// (5) The fixed-gap what-if of gap B (FixedGapOptions::solid_bearing_gap):
+// the solid bearing's face is the mirror image of the block's, and the
+// mirrored problem is the same Reynolds problem, so at a uniform gap (rigid,
+// isothermal) gap B's films are gap A's at the same uniform gap: same loads
+// and powers to round-off. Gap B must be uniform and needs an asymmetric
+// machine; anything else is refused with a reason.
+TEST(Asymmetric, FixedGapBIsTheMirroredFilmAtAUniformGap) {
+  const Design d = load_design(kDesigns + "case2_asymmetric.toml");
+  FixedGapOptions o;
+  o.film.cavitation = CavitationModel::MassConserving;
+  BushingState s;
+  s.h0_m = s.h1_m = s.h2_m = 1.5e-6;
+  const FixedGapResult ra = evaluate_fixed_gap(d, case2_op(), s, 0.1, o);
+  o.solid_bearing_gap = true;
+  const FixedGapResult rb = evaluate_fixed_gap(d, case2_op(), s, 0.1, o);
+  ASSERT_TRUE(ra.ok) << ra.message;
+  ASSERT_TRUE(rb.ok) << rb.message;
+  EXPECT_TRUE(rb.asymmetric && rb.solid_bearing_gap && !ra.solid_bearing_gap);
+  EXPECT_NEAR(rb.film_force_n, ra.film_force_n, 1e-12 * ra.film_force_n);
+  EXPECT_NEAR(rb.contact_force_n, ra.contact_force_n, 1e-12 * ra.contact_force_n + 1e-12);
+  EXPECT_NEAR(rb.shear_power_w, ra.shear_power_w, 1e-12 * ra.shear_power_w);
+  EXPECT_NEAR(rb.drain_leakage_m3_per_s, ra.drain_leakage_m3_per_s, 1e-12 * ra.drain_leakage_m3_per_s);
+  EXPECT_GT(rb.film_force_n, 0);
+
+  BushingState tilted = s;
+  tilted.h1_m = 2e-6;
+  const FixedGapResult bad = evaluate_fixed_gap(d, case2_op(), tilted, 0.1, o);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.message.find("uniform"), std::string::npos) << bad.message;
+  const FixedGapResult sym = evaluate_fixed_gap(load_design(kDesigns + "case1b.toml"), case2_op(), s, 0.1, o);
+  EXPECT_FALSE(sym.ok);
+  EXPECT_NE(sym.message.find("symmetric"), std::string::npos) << sym.message;
+}
+
+// (6) `egmopt evaluate --fixed-gap-um h0,h1,h2,h_B` on an asymmetric machine
+// writes both gaps (gap B in DIR/gap_b) and the gears' axial balance; on a
+// symmetric machine a fourth value is an input error naming the flag.
+TEST(Asymmetric, FixedGapCommandEvaluatesBothGaps) {
+  const fs::path out = fs::temp_directory_path() / "egm_asymmetric_fixed_gap";
+  fs::remove_all(out);
+  const std::string base = std::string(EGM_BINARY_DIR) + "/egmopt evaluate ";
+  const std::string op = " --op pressure_bar=62.1,speed_rpm=7800,inlet_bar=10.35 --isothermal --no-deformation ";
+  const std::string txt = out.string() + ".txt";
+  int rc = std::system((base + kDesigns + "case2_asymmetric.toml" + op + "--fixed-gap-um 1.2,2.3,1.8,1.5 --out " +
+                        out.string() + " > " + txt + " 2>&1").c_str());
+  ASSERT_EQ(WEXITSTATUS(rc), 0);
+  for (const fs::path& f : {out / "summary.json", out / "gap_b" / "summary.json", out / "gap_b" / "p.png"})
+    EXPECT_TRUE(fs::exists(f)) << f;
+  std::ifstream in(out / "gap_b" / "summary.json");
+  std::stringstream js;
+  js << in.rdbuf();
+  EXPECT_NE(js.str().find("\"gap\": \"B (solid bearing)\""), std::string::npos);
+  EXPECT_EQ(js.str().find("\"machine\""), std::string::npos);  // the machine is A + B, printed
+  std::ifstream t(txt);
+  std::stringstream printed;
+  printed << t.rdbuf();
+  EXPECT_NE(printed.str().find("gears' axial balance"), std::string::npos) << printed.str();
+  EXPECT_NE(printed.str().find("machine (gap A + gap B)"), std::string::npos) << printed.str();
+
+  rc = std::system((base + kDesigns + "case1b.toml" + op + "--fixed-gap-um 1.2,2.3,1.8,1.5 --out " + out.string() +
+                    " > " + txt + " 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  std::ifstream t2(txt);
+  std::stringstream err;
+  err << t2.rdbuf();
+  EXPECT_NE(err.str().find("--fixed-gap-um"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("symmetric"), std::string::npos) << err.str();
 }

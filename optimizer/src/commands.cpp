@@ -116,7 +116,13 @@ egm::OperatingCondition parse_operating_condition(const std::string& spec) {
   return op;
 }
 
-static egm::BushingState parse_fixed_gap(const std::string& spec) {
+// --fixed-gap-um H0,H1,H2[,HB]: gap A's bushing state and, for an asymmetric
+// machine, gap B's uniform gap (hb_m < 0 if not given).
+struct FixedGapSpec {
+  egm::BushingState a;
+  double hb_m = -1;
+};
+static FixedGapSpec parse_fixed_gap(const std::string& spec) {
   std::stringstream ss(spec);
   std::string item;
   std::vector<double> v;
@@ -127,15 +133,18 @@ static egm::BushingState parse_fixed_gap(const std::string& spec) {
       if (used != item.size() || !(x > 0) || x > 1000) throw std::invalid_argument("range");
       v.push_back(x);
     } catch (const std::exception&) {
-      throw egm::InputError("--fixed-gap-um: expected three positive gaps in um (h0,h1,h2 at T0,T1,T2), got '" + spec + "'");
+      throw egm::InputError("--fixed-gap-um: expected positive gaps in um (h0,h1,h2 at T0,T1,T2, and h_B for an "
+                            "asymmetric machine), got '" + spec + "'");
     }
   }
-  if (v.size() != 3)
-    throw egm::InputError("--fixed-gap-um: expected three values h0,h1,h2 in um, got " + std::to_string(v.size()));
-  egm::BushingState s;
-  s.h0_m = v[0] * 1e-6;
-  s.h1_m = v[1] * 1e-6;
-  s.h2_m = v[2] * 1e-6;
+  if (v.size() != 3 && v.size() != 4)
+    throw egm::InputError("--fixed-gap-um: expected three values h0,h1,h2 in um (four with h_B, gap B of an "
+                          "asymmetric machine), got " + std::to_string(v.size()));
+  FixedGapSpec s;
+  s.a.h0_m = v[0] * 1e-6;
+  s.a.h1_m = v[1] * 1e-6;
+  s.a.h2_m = v[2] * 1e-6;
+  if (v.size() == 4) s.hb_m = v[3] * 1e-6;
   return s;
 }
 
@@ -163,37 +172,36 @@ static std::shared_ptr<const egm::DeformationModel> deformation_model(const egm:
 }
 
 
-int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
-  const egm::Design d = egm::load_design(a.design);
-  const egm::OperatingCondition op = parse_operating_condition(a.op);
-  if (a.fixed_gap_um.empty()) return run_full_evaluation(a, d, op, out);
-  const egm::BushingState s = parse_fixed_gap(a.fixed_gap_um);
-  if (a.refine < 0 || a.refine > 4) throw egm::InputError("--refine: expected an integer in [0, 4]");
-  egm::FixedGapOptions opt;
-  opt.grid.refine = a.refine;
-  opt.film.flow_factors = !a.full_film;
-  opt.contact = !(a.full_film || a.no_contact);
-  opt.thermal = !a.isothermal;
-  film_solver_options(a, opt.film);
-  make_dir(a.out_dir);
-  if (!a.no_deformation) opt.deformation = deformation_model(d, a.quiet, out);
-  const double phi = a.angle_deg * egm::kPi / 180;
-  const egm::FixedGapResult r = egm::evaluate_fixed_gap(d, op, s, phi, opt);
-  egm::io::write_fixed_gap_outputs(a.out_dir, d, op, s, phi, r);
-
+// The printed report of one fixed-gap evaluation (gap B: the solid bearing's films).
+static void print_fixed_gap(const EvaluateArgs& a, const egm::Design& d, const egm::OperatingCondition& op,
+                            const egm::FixedGapOptions& opt, const egm::BushingState& s, const egm::FixedGapResult& r,
+                            bool gap_b, std::ostream& out) {
   char b[512];
+  if (gap_b)
+    std::snprintf(b, sizeof b, "%s  gap B (solid bearing), fixed uniform gap h_B = %.3g um  at %.2f deg; %.0f bar, %.0f rpm, %.0f C, %s\n",
+                  d.name.c_str(), s.h0_m * 1e6, a.angle_deg, (op.outlet_pressure_pa - egm::kAtmosphere_Pa) / 1e5,
+                  op.speed_rad_per_s * 30 / egm::kPi, op.temperature_k - 273.15,
+                  a.full_film ? "full film" : "average flow (mixed)");
+  else
   std::snprintf(b, sizeof b, "%s  fixed gap h0,h1,h2 = %.3g, %.3g, %.3g um  at %.2f deg; %.0f bar, %.0f rpm, %.0f C, %s\n",
                 d.name.c_str(), s.h0_m * 1e6, s.h1_m * 1e6, s.h2_m * 1e6, a.angle_deg,
                 (op.outlet_pressure_pa - egm::kAtmosphere_Pa) / 1e5, op.speed_rad_per_s * 30 / egm::kPi,
                 op.temperature_k - 273.15, a.full_film ? "full film" : "average flow (mixed)");
   out << b;
   std::snprintf(b, sizeof b, "cavitation: %s; deformation: %s; thermal: %s\n", a.cavitation.c_str(),
-                a.no_deformation ? "off (rigid)" : "on (EHD)", opt.thermal ? "on" : "off (isothermal)");
+                a.no_deformation ? "off (rigid)" : gap_b ? "on (EHD: solid bearing + gears' B faces)" : "on (EHD)",
+                opt.thermal ? "on" : "off (isothermal)");
   out << b;
-  out << "                       drive      driven   interface     machine\n";
+  // (an asymmetric machine's gaps differ: its machine totals follow both gaps' reports)
+  out << (r.asymmetric ? "                       drive      driven         gap\n"
+                       : "                       drive      driven   interface     machine\n");
   auto row = [&](const char* name, double v0, double v1, double scale, const char* unit) {
-    std::snprintf(b, sizeof b, "%-18s %10.4g  %10.4g  %10.4g  %10.4g  %s\n", name, v0 * scale, v1 * scale,
-                  (v0 + v1) * scale, (v0 + v1) * scale * r.interfaces, unit);
+    if (r.asymmetric)
+      std::snprintf(b, sizeof b, "%-18s %10.4g  %10.4g  %10.4g  %s\n", name, v0 * scale, v1 * scale, (v0 + v1) * scale,
+                    unit);
+    else
+      std::snprintf(b, sizeof b, "%-18s %10.4g  %10.4g  %10.4g  %10.4g  %s\n", name, v0 * scale, v1 * scale,
+                    (v0 + v1) * scale, (v0 + v1) * scale * r.interfaces, unit);
     out << b;
   };
   const auto& g0 = r.gears[0];
@@ -225,9 +233,59 @@ int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
     out << b;
   }
   for (const auto& g : r.gears) out << "  " << g.film.summary.BriefReport() << '\n';
+}
+
+int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
+  const egm::Design d = egm::load_design(a.design);
+  const egm::OperatingCondition op = parse_operating_condition(a.op);
+  if (a.fixed_gap_um.empty()) return run_full_evaluation(a, d, op, out);
+  const FixedGapSpec spec = parse_fixed_gap(a.fixed_gap_um);
+  if (spec.hb_m > 0 && !d.asymmetric())
+    throw egm::InputError("--fixed-gap-um: a fourth value (h_B, gap B) is for asymmetric machines ([machine] balance = "
+                          "\"asymmetric\"); " + a.design + " is symmetric: give h0,h1,h2");
+  if (a.refine < 0 || a.refine > 4) throw egm::InputError("--refine: expected an integer in [0, 4]");
+  egm::FixedGapOptions opt;
+  opt.grid.refine = a.refine;
+  opt.film.flow_factors = !a.full_film;
+  opt.contact = !(a.full_film || a.no_contact);
+  opt.thermal = !a.isothermal;
+  film_solver_options(a, opt.film);
+  make_dir(a.out_dir);
+  if (!a.no_deformation) opt.deformation = deformation_model(d, a.quiet, out);
+  const double phi = a.angle_deg * egm::kPi / 180;
+  const egm::FixedGapResult r = egm::evaluate_fixed_gap(d, op, spec.a, phi, opt);
+  egm::io::write_fixed_gap_outputs(a.out_dir, d, op, spec.a, phi, r);
+  print_fixed_gap(a, d, op, opt, spec.a, r, false, out);
   out << "wrote " << a.out_dir << "/summary.json, fields.vtk, {h,p,theta,contact,shear,radial_flux,film_parameter}.png\n";
-  if (!r.ok) { out << "evaluation FAILED: " << r.message << '\n'; return 1; }
-  return 0;
+  bool ok = r.ok;
+  if (!r.ok) out << "evaluation FAILED: " << r.message << '\n';
+  if (d.asymmetric() && spec.hb_m <= 0)
+    out << "(asymmetric machine: the above is gap A; give h_B as a fourth value for gap B too)\n";
+  if (spec.hb_m > 0) {
+    egm::BushingState sb;
+    sb.h0_m = sb.h1_m = sb.h2_m = spec.hb_m;
+    egm::FixedGapOptions ob = opt;
+    ob.solid_bearing_gap = true;
+    const egm::FixedGapResult rb = egm::evaluate_fixed_gap(d, op, sb, phi, ob);
+    const std::string dir_b = a.out_dir + "/gap_b";
+    make_dir(dir_b);
+    egm::io::write_fixed_gap_outputs(dir_b, d, op, sb, phi, rb);
+    out << '\n';
+    print_fixed_gap(a, d, op, ob, sb, rb, true, out);
+    out << "wrote " << dir_b << "/summary.json, fields.vtk, {h,p,theta,contact,shear,radial_flux,film_parameter}.png\n";
+    // the gears float between the two gaps: at an equilibrium their loads are equal
+    const double fa = r.film_force_n + r.contact_force_n, fb = rb.film_force_n + rb.contact_force_n;
+    char b[400];
+    std::snprintf(b, sizeof b,
+                  "machine (gap A + gap B): total power %.4g W, drain leakage %.4g l/min, lateral torque %.4g N m\n"
+                  "gears' axial balance: gap A %.5g N, gap B %.5g N (film + contact); F_A - F_B = %.4g N\n",
+                  r.total_power_w() + rb.total_power_w(), (r.drain_leakage_m3_per_s + rb.drain_leakage_m3_per_s) * 6e4,
+                  r.torque_nm + rb.torque_nm, fa, fb, fa - fb);
+    out << b;
+    if (!rb.ok) out << "gap B evaluation FAILED: " << rb.message << '\n';
+    ok = ok && rb.ok;
+  }
+  return ok ? 0 : 1;
 }
 
 }  // namespace egmopt

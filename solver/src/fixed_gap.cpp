@@ -130,7 +130,26 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
   const GearPair pair(d.gears);
   FixedGapResult R;
   R.interfaces = d.interfaces;
+  R.asymmetric = d.asymmetric();
+  R.solid_bearing_gap = opt.solid_bearing_gap;
   R.ok = true;
+  if (opt.solid_bearing_gap) {
+    if (!d.asymmetric()) {
+      R.ok = false;
+      R.message = "gap B (solid bearing) asked of a symmetric machine";
+      return R;
+    }
+    if (s.h1_m != s.h0_m || s.h2_m != s.h0_m) {
+      R.ok = false;
+      R.message = "gap B (solid bearing) is a uniform gap: h0, h1 and h2 must be equal";
+      return R;
+    }
+    if (opt.deformation && !opt.deformation->solid_bearing()) {
+      R.ok = false;
+      R.message = "gap B (solid bearing): the deformation model has no solid bearing";
+      return R;
+    }
+  }
   const std::unique_ptr<ContactLaw> law = opt.contact && opt.film.flow_factors ? design_contact_law(d) : nullptr;
   std::array<std::vector<double>, 2> h_base;
   for (int g = 0; g < 2; ++g) {
@@ -170,7 +189,12 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
       const ContactField cf = gear_contact(d, G, *law);
       for (std::size_t c = 0; c < load[g].size() && c < cf.pressure_pa.size(); ++c) load[g][c] += cf.pressure_pa[c];
     }
-    opt.deformation->displacement(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()}, {&load[0], &load[1]}, op, un);
+    if (opt.solid_bearing_gap)
+      opt.deformation->displacement_gap_b(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()}, {&load[0], &load[1]},
+                                          op, un);
+    else
+      opt.deformation->displacement(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()}, {&load[0], &load[1]}, op,
+                                    un);
     double du = 0;
     for (int g = 0; g < 2; ++g)
       for (std::size_t c = 0; c < u[g].size(); ++c) {

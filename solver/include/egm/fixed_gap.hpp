@@ -26,6 +26,13 @@ struct FixedGapOptions {
   // Elastic deformation (EHD coupling) through this model's influence
   // matrices; null = rigid surfaces.
   std::shared_ptr<const DeformationModel> deformation;
+  // Gap B of an asymmetric machine (Design::asymmetric(), PHYSICS.md §11)
+  // instead of gap A: the films between the gears' B faces and the solid
+  // bearing (the mirror of the block's face, as in the full evaluation), at a
+  // uniform rigid gap h_B (the state's h0 = h1 = h2) plus the gears' shaping;
+  // with deformation, the solid bearing's and the gears' B faces'
+  // (DeformationModel::displacement_gap_b).
+  bool solid_bearing_gap = false;
   int max_ehd_iterations = 40;          // relaxed fixed point h = h0 + u(p)
   double ehd_relaxation = 0.6;
   double ehd_tolerance_m = 1e-9;        // max change of u between iterations
@@ -66,6 +73,11 @@ struct GearGapResult {
 
 struct FixedGapResult {
   std::array<GearGapResult, 2> gears;   // drive, driven
+  // Which gap (asymmetric machines, Design::asymmetric()): gap A (the
+  // floating block's) unless FixedGapOptions::solid_bearing_gap; a symmetric
+  // machine's interface otherwise. An asymmetric machine's two gaps differ,
+  // so its machine totals are gap A + gap B, not interfaces x one gap.
+  bool asymmetric = false, solid_bearing_gap = false;
   // One interface (one bushing face over both gears):
   double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
   double total_power_w() const { return leakage_power_w + shear_power_w; }

@@ -51,12 +51,15 @@ void write_fixed_gap_outputs(const std::string& dir, const Design& d, const Oper
                   {"heat_to_bushing_w", r.heat_to_bushing_w},
                   {"heat_to_gears_w", r.heat_to_gears_w},
                   {"heat_balance_error", r.heat_balance_error}};
-  j["machine"] = {{"interfaces", r.interfaces},
-                  {"drain_leakage_l_per_min", r.drain_leakage_m3_per_s * 6e4 * r.interfaces},
-                  {"leakage_power_w", r.leakage_power_w * r.interfaces},
-                  {"shear_power_w", r.shear_power_w * r.interfaces},
-                  {"total_power_w", r.total_power_w() * r.interfaces},
-                  {"torque_nm", r.torque_nm * r.interfaces}};
+  if (r.asymmetric)  // one of the two gaps; the machine is gap A + gap B (not written here)
+    j["gap"] = r.solid_bearing_gap ? "B (solid bearing)" : "A (floating block)";
+  else
+    j["machine"] = {{"interfaces", r.interfaces},
+                    {"drain_leakage_l_per_min", r.drain_leakage_m3_per_s * 6e4 * r.interfaces},
+                    {"leakage_power_w", r.leakage_power_w * r.interfaces},
+                    {"shear_power_w", r.shear_power_w * r.interfaces},
+                    {"total_power_w", r.total_power_w() * r.interfaces},
+                    {"torque_nm", r.torque_nm * r.interfaces}};
   for (int g = 0; g < 2; ++g) {
     const GearGapResult& G = r.gears[g];
     json pj = json::array();
