@@ -284,7 +284,8 @@ class Marcher {
     for (int k = 0; k < N; ++k) scale_[k] = std::max(scale_[k], 1.0);
     steps_.resize(o.steps_per_period);
     u_.resize(o.steps_per_period);
-    ehd_history_.resize(o.steps_per_period);
+    ehd_history_.assign(o.steps_per_period,
+                        AndersonAccelerator(kEhdAndersonDepth, o.ehd_relaxation, kEhdMaxExtrapolation));
     u_good_.resize(o.steps_per_period);
     theta_.resize(o.steps_per_period);
     theta_b_.resize(o.steps_per_period);
@@ -543,12 +544,8 @@ class Marcher {
 
   // The EHD update of an implicit step: u of `step` from u_new (the
   // deformation of the pressures evaluated at u) by Anderson acceleration of
-  // the fixed point u <- D(p(u)) (Walker & Ni 2011; the IQN-ILS of
-  // partitioned fluid-structure coupling): from the last m iterates x_i and
-  // residuals f_i = D(p(x_i)) - x_i, the new iterate is
-  // x + b f - (dX + b dF) gamma, gamma the least-squares solution of
-  // dF gamma ~ f (b = ehd_relaxation: the plain relaxed update while there is
-  // no history). The map must be a function of u alone: the implicit step
+  // the fixed point u <- D(p(u)) (AndersonAccelerator, egm/ehd.hpp; b =
+  // ehd_relaxation). The map must be a function of u alone: the implicit step
   // brings h to its equilibrium at the current u before each update (a
   // secant through iterates at different h blames u for what h did).
   // The relaxed fixed point alone converged at 0.82 per iteration on Case 1B
@@ -557,51 +554,20 @@ class Marcher {
   // serve both, the multi-secant update can.
   void accelerate_deformation(int step, const Faces& un) {
     u_good_[step] = u_[step];  // the last deformation whose evaluation succeeded
-    std::vector<double> x, res_u;
+    std::size_t n = 0;
     for (int g = 0; g < kFaces; ++g) {
       if (u_[step][g].size() != un[g].size()) u_[step][g].assign(un[g].size(), 0.0);
-      x.insert(x.end(), u_[step][g].begin(), u_[step][g].end());
-      for (std::size_t c = 0; c < un[g].size(); ++c) res_u.push_back(un[g][c] - u_[step][g][c]);
+      n += un[g].size();
     }
-    EhdHistory& H = ehd_history_[step];
-    if (!H.x.empty() && H.x.back().size() != x.size()) H = EhdHistory{};
-    const double b = o_.ehd_relaxation;
-    Eigen::Map<const Eigen::VectorXd> xv(x.data(), static_cast<Eigen::Index>(x.size()));
-    Eigen::Map<const Eigen::VectorXd> fv(res_u.data(), static_cast<Eigen::Index>(res_u.size()));
-    Eigen::VectorXd next = xv + b * fv;
-    const int m = static_cast<int>(H.x.size());
-    if (m > 0) {
-      Eigen::MatrixXd dX(xv.size(), m), dF(xv.size(), m);
-      for (int i = 0; i < m; ++i) {  // differences of consecutive iterates, the current one last
-        const std::vector<double>& x1 = i + 1 < m ? H.x[static_cast<std::size_t>(i + 1)] : x;
-        const std::vector<double>& f1 = i + 1 < m ? H.f[static_cast<std::size_t>(i + 1)] : res_u;
-        const std::vector<double>& x0 = H.x[static_cast<std::size_t>(i)];
-        const std::vector<double>& f0 = H.f[static_cast<std::size_t>(i)];
-        for (Eigen::Index k = 0; k < xv.size(); ++k) {
-          const auto q = static_cast<std::size_t>(k);
-          dX(k, i) = x1[q] - x0[q];
-          dF(k, i) = f1[q] - f0[q];
-        }
-      }
-      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
-      qr.setThreshold(1e-8);  // nearly collinear residual differences count as dependent
-      qr.compute(dF);
-      if (qr.rank() == m) {
-        const Eigen::VectorXd accelerated = next - (dX + b * dF) * qr.solve(fv);
-        // an extrapolation far beyond the residual is not trusted
-        if ((accelerated - xv).lpNorm<Eigen::Infinity>() <= kEhdMaxExtrapolation * fv.lpNorm<Eigen::Infinity>())
-          next = accelerated;
-      } else {
-        H = EhdHistory{};  // a degenerate history: start it again from this iterate
-      }
-    }
-    H.x.push_back(std::move(x));
-    H.f.push_back(std::move(res_u));
-    if (static_cast<int>(H.x.size()) > kEhdAndersonDepth) {
-      H.x.erase(H.x.begin());
-      H.f.erase(H.f.begin());
-    }
+    Eigen::VectorXd x(static_cast<Eigen::Index>(n)), f(static_cast<Eigen::Index>(n));
     Eigen::Index k = 0;
+    for (int g = 0; g < kFaces; ++g)
+      for (std::size_t c = 0; c < un[g].size(); ++c, ++k) {
+        x[k] = u_[step][g][c];
+        f[k] = un[g][c] - u_[step][g][c];
+      }
+    const Eigen::VectorXd next = ehd_history_[step].next(x, f);
+    k = 0;
     for (int g = 0; g < kFaces; ++g)
       for (double& v : u_[step][g]) v = next[k++];
   }
@@ -1045,12 +1011,12 @@ class Marcher {
     if (u_good_[step][0].empty()) return false;
     for (int g = 0; g < kFaces; ++g)
       for (std::size_t c = 0; c < u_[step][g].size(); ++c) u_[step][g][c] = 0.5 * (u_[step][g][c] + u_good_[step][g][c]);
-    ehd_history_[step] = EhdHistory{};
+    ehd_history_[step].reset();
     return true;
   }
   // a new iteration (an implicit step, a settling) starts its EHD relaxation afresh
   void reset_ehd_acceleration(int step) {
-    ehd_history_[step] = EhdHistory{};
+    ehd_history_[step].reset();
     for (auto& v : u_good_[step]) v.clear();
   }
 
@@ -1083,12 +1049,7 @@ class Marcher {
   double omega_ = 0, period_s_ = 0, dt_ = 0, contact_threshold_ = 0;
   std::vector<StepGeometry> steps_;
   std::vector<Faces> u_;  // EHD deformation per step of the period (N = 4: gap B's too)
-  // Anderson history of the EHD update per step: iterates u and residuals
-  // u_new - u, oldest first (kEhdAndersonDepth differences at most)
-  struct EhdHistory {
-    std::vector<std::vector<double>> x, f;
-  };
-  std::vector<EhdHistory> ehd_history_;
+  std::vector<AndersonAccelerator> ehd_history_;  // of the EHD update, per step
   std::vector<Faces> u_good_;  // u before the last EHD update, per step
   std::vector<std::array<std::vector<double>, 2>> theta_;  // last JFO fluid fraction per step (warm starts)
   std::vector<std::array<std::vector<double>, 2>> theta_b_;  // the same for gap B (asymmetric)
