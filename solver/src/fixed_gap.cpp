@@ -8,6 +8,13 @@
 
 namespace egm {
 
+namespace {
+// the EHD fixed point's Anderson acceleration (as the march's) and retreats
+constexpr int kAndersonDepth = 5;
+constexpr double kMaxExtrapolation = 10.0;
+constexpr int kRetreats = 6;
+}  // namespace
+
 FilmProblem make_gap_film_problem(const Design& d, const GearPair& pair, const GapGrid& gg,
                                   const BoundaryPressures& bp, const BushingState& s,
                                   const OperatingCondition& op) {
@@ -171,6 +178,12 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
   const int max_thermal = opt.thermal ? opt.max_thermal_iterations : 1;
   for (int tit = 0; tit < max_thermal; ++tit) {
   R.ehd_iterations = 0;
+  // the EHD fixed point u <- D(p(u)) by Anderson acceleration (as the
+  // march's); a film that fails to solve at a new u sends u half way back to
+  // the last u whose films solved, up to kRetreats times
+  AndersonAccelerator acc(kAndersonDepth, opt.ehd_relaxation, kMaxExtrapolation);
+  std::array<std::vector<double>, 2> u_good;
+  int retreats = 0;
   for (int it = 0; it < max_it; ++it) {
     for (int g = 0; g < 2; ++g) {
       GearGapResult& G = R.gears[g];
@@ -179,7 +192,14 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
     }
     if (!opt.deformation) break;
     R.ehd_iterations = it + 1;
-    if (!R.gears[0].film.summary.ok() || !R.gears[1].film.summary.ok()) break;
+    if (!R.gears[0].film.summary.ok() || !R.gears[1].film.summary.ok()) {
+      if (u_good[0].empty() || retreats >= kRetreats) break;
+      ++retreats;
+      for (int g = 0; g < 2; ++g)
+        for (std::size_t c = 0; c < u[g].size(); ++c) u[g][c] = 0.5 * (u[g][c] + u_good[g][c]);
+      acc.reset();
+      continue;
+    }
     // the faces' load: film pressure plus, where asperities touch, contact pressure
     std::array<std::vector<double>, 2> load, un;
     for (int g = 0; g < 2; ++g) {
@@ -195,22 +215,21 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
     else
       opt.deformation->displacement(d, pair, {R.gears[0].gap.get(), R.gears[1].gap.get()}, {&load[0], &load[1]}, op,
                                     un);
-    double du = 0;
+    const Eigen::Index n0 = static_cast<Eigen::Index>(u[0].size()), n = n0 + static_cast<Eigen::Index>(u[1].size());
+    Eigen::VectorXd x(n), f(n);
     for (int g = 0; g < 2; ++g)
       for (std::size_t c = 0; c < u[g].size(); ++c) {
-        du = std::max(du, std::abs(un[g][c] - u[g][c]));
-        u[g][c] += opt.ehd_relaxation * (un[g][c] - u[g][c]);
+        const Eigen::Index k = (g == 0 ? 0 : n0) + static_cast<Eigen::Index>(c);
+        x[k] = u[g][c];
+        f[k] = un[g][c] - u[g][c];
       }
-    R.ehd_converged = du <= opt.ehd_tolerance_m;
-    if (R.ehd_converged) {
-      // last solve with the converged deformation
-      for (int g = 0; g < 2; ++g) {
-        GearGapResult& G = R.gears[g];
-        for (std::size_t c = 0; c < u[g].size(); ++c) G.problem.h_m[c] = h_base[g][c] + u[g][c];
-        G.film = solve_film(G.problem, opt.film);
-      }
-      break;
-    }
+    // converged: the films just solved are those of this u (kept as it is)
+    R.ehd_converged = f.lpNorm<Eigen::Infinity>() <= opt.ehd_tolerance_m;
+    if (R.ehd_converged) break;
+    u_good = u;
+    const Eigen::VectorXd next = acc.next(x, f);
+    for (int g = 0; g < 2; ++g)
+      for (std::size_t c = 0; c < u[g].size(); ++c) u[g][c] = next[(g == 0 ? 0 : n0) + static_cast<Eigen::Index>(c)];
   }
   if (!opt.thermal) break;
   R.thermal_iterations = tit + 1;
