@@ -272,3 +272,51 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
               m.gap_a.max_film_temperature_k - 273.15, m.gap_a.mean_film_temperature_k - 273.15, generated, mech,
               last.hb_m * 1e6);
 }
+
+// The thermal deformation of an asymmetric machine (elastically rigid, coarse
+// FE): gap B's films heat the solid bearing's face and the gears' B faces,
+// which grow into gap B as the block's and the A faces grow into gap A. Case
+// 2 at 0.3 p_ref, 0.78 n_ref, JFO, 8 steps. Checks:
+// - both gaps' thermal deformation closes them where the film is hottest
+//   (min < -0.2 um) and stays small beside the elastic opening (< +0.5 um);
+// - gap B is no longer uniform (Case 2's gears have no shaping: rigid, it is);
+// - the crown of gap B's faces takes up part of the gap, so the gears settle
+//   with gap B's rigid plane further out than without the thermal deformation.
+TEST(Tehd, AsymmetricThermalDeformationOfBothGaps) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
+  StructureOptions so;  // coarse, for the test's run time
+  so.element_size_m = 2e-3;
+  so.layers = 3;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
+  auto model = std::make_shared<DeformationModel>(d, so);
+  ASSERT_TRUE(model->ok()) << model->report();
+  ModelOptions o;  // thermal, JFO
+  o.film.cavitation = CavitationModel::MassConserving;
+  o.steps_per_period = 8;
+  o.max_periods = 30;
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
+  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
+  op.speed_rad_per_s = 7800 * kPi / 30;
+  const Result rigid = evaluate(d, op, o);
+  o.deformation = model;
+  o.elastic = false;
+  o.thermal_deformation = true;
+  const Result r = evaluate(d, op, o);
+  ASSERT_EQ(rigid.status, EvalStatus::Converged) << rigid.message;
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  const Metrics& m = r.metrics;
+  EXPECT_LT(m.gap_a.thermal_deformation_min_m, -0.2e-6);
+  EXPECT_LT(m.gap_b.thermal_deformation_min_m, -0.2e-6);
+  EXPECT_LT(m.gap_a.thermal_deformation_max_m, 0.5e-6);
+  EXPECT_LT(m.gap_b.thermal_deformation_max_m, 0.5e-6);
+  const StepRecord& last = r.last_period.back();
+  EXPECT_GT(last.h_max_b_m - last.h_min_b_m, 0.2e-6);  // no longer uniform
+  const StepRecord& last_rigid = rigid.last_period.back();
+  EXPECT_GT(last.hb_m, last_rigid.hb_m + 0.2e-6);
+  std::printf("thermal deformation: gap A %.3f .. %.3f um, gap B %.3f .. %.3f um; h_B %.3f um (rigid %.3f um), "
+              "%d periods\n",
+              m.gap_a.thermal_deformation_min_m * 1e6, m.gap_a.thermal_deformation_max_m * 1e6,
+              m.gap_b.thermal_deformation_min_m * 1e6, m.gap_b.thermal_deformation_max_m * 1e6, last.hb_m * 1e6,
+              last_rigid.hb_m * 1e6, r.periods);
+}

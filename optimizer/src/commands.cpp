@@ -428,6 +428,11 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                     m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
                     m.gear_face_rise_max_k, m.thermal_deformation_change_m * 1e6);
       out << b;
+      if (m.asymmetric) {
+        std::snprintf(b, sizeof b, "                   gap B %.3f .. %.3f um (solid bearing + gears' B faces)\n",
+                      m.gap_b.thermal_deformation_min_m * 1e6, m.gap_b.thermal_deformation_max_m * 1e6);
+        out << b;
+      }
     }
   }
   out << "wrote              " << a.out_dir << "/summary.json, history.csv, fields.vtk, {h,p,theta,contact" << (o.thermal ? ",temperature" : "")

@@ -184,6 +184,18 @@ void DeformationModel::thermal_displacement(const std::array<const GapGrid*, 2>&
   }
 }
 
+void DeformationModel::thermal_displacement_gap_b(const std::array<const GapGrid*, 2>& grids,
+                                                  const Eigen::VectorXd& dT_solid,
+                                                  const std::array<Eigen::VectorXd, 2>& dT_gear,
+                                                  std::array<std::vector<double>, 2>& u) const {
+  if (!solid_) throw std::logic_error("thermal_displacement_gap_b: a symmetric machine has no solid bearing");
+  const Eigen::VectorXd ub = solid_->K_thermal * dT_solid;
+  for (int g = 0; g < 2; ++g) {
+    const Eigen::VectorXd ug = gear_.K_thermal * dT_gear[g];
+    cell_displacement(*grids[g], solid_->face, ub, gear_.face, ug, u[g]);
+  }
+}
+
 Eigen::VectorXd AndersonAccelerator::next(const Eigen::VectorXd& x, const Eigen::VectorXd& f) {
   if (!x_.empty() && x_.back().size() != x.size()) reset();
   Eigen::VectorXd out = x + b_ * f;

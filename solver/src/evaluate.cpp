@@ -247,6 +247,7 @@ class Marcher {
   using Mat = MatN<N>;
   using Faces = FaceFields<N>;
   static constexpr int kFaces = N == 4 ? 4 : 2;
+  static constexpr int kGaps = kFaces / 2;
   // a step's film temperatures, face by face as Faces (N = 4: gap B's at 2, 3)
   using Thermals = std::array<ThermalSolution, kFaces>;
   Marcher(const Design& d, const OperatingCondition& op, const ModelOptions& o)
@@ -294,9 +295,11 @@ class Marcher {
     T_.resize(o.steps_per_period);
     uT_.resize(o.steps_per_period);
     if (o.deformation && o.thermal && o.thermal_deformation) {
-      qb_sum_ = Eigen::VectorXd::Zero(o.deformation->bushing().face.panels());
-      dTb_ = qb_sum_;
-      for (int g = 0; g < 2; ++g) dTg_[g] = Eigen::VectorXd::Zero(o.deformation->gear().face.panels());
+      for (int gap = 0; gap < kGaps; ++gap) {
+        qb_sum_[gap] = Eigen::VectorXd::Zero(bearing_face(gap).panels());
+        dTb_[gap] = qb_sum_[gap];
+      }
+      for (int f = 0; f < kFaces; ++f) dTg_[f] = Eigen::VectorXd::Zero(o.deformation->gear().face.panels());
     }
     // casing friction of a bearing block (PHYSICS.md §11, Eqs. 3.41-3.42)
     if (d.bushing.type == BushingType::BearingBlock && d.bushing.friction) {
@@ -307,7 +310,7 @@ class Marcher {
       friction_w_ = Vec3(1.0, c.y, c.x);
     }
   }
-  bool thermal_deformation() const { return qb_sum_.size() > 0; }
+  bool thermal_deformation() const { return qb_sum_[0].size() > 0; }
 
   const StepGeometry& geometry(int step) {
     StepGeometry& sg = steps_[step];
@@ -582,8 +585,8 @@ class Marcher {
   // contact law; with the elastic deformation, the solid bearing's and the
   // gears' B faces' (u_[step][2 + g], DeformationModel::displacement_gap_b,
   // iterated with gap A's in the EHD updates); with the thermal model, its
-  // own film temperatures (T_[step][2 + g], solve_thermal), but no thermal
-  // deformation.
+  // own film temperatures (T_[step][2 + g], solve_thermal) and, with the
+  // thermal deformation, the solid bearing's and the B faces' (uT_[step][2 + g]).
   // Fills E's gap-B fields and the members damping_b_, film_stiffness_b_,
   // contact_stiffness_b_ (d F_B / d rate, d F_B / d h_B); false on a failed solve.
   bool eval_gap_b(int step, double hb, double rb, StepEval<N>& E) {
@@ -609,9 +612,11 @@ class Marcher {
       pr.h_m.resize(n);
       pr.dhdt_m_per_s.resize(n);
       const std::vector<double>& ub = u_[step][2 + g];  // gap B's elastic deformation (EHD), if any
+      const std::vector<double>& ubT = uT_[step][2 + g];  // and thermal
       const bool def = o_.deformation && ub.size() == static_cast<std::size_t>(n);
+      const bool tdef = ubT.size() == static_cast<std::size_t>(n);
       for (int c = 0; c < n; ++c) {
-        pr.h_m[c] = hb + sg.shape_h[g][c] + (def ? ub[c] : 0.0);
+        pr.h_m[c] = hb + sg.shape_h[g][c] + (def ? ub[c] : 0.0) + (tdef ? ubT[c] : 0.0);
         pr.dhdt_m_per_s[c] = rb + sg.shape_dhdt[g][c];
       }
       pr.fluid = d_.fluid;
@@ -826,16 +831,19 @@ class Marcher {
 
   // Thermal deformation: heat fluxes into the solids of the steps of one
   // update round, then the new face temperature rises and displacements.
-  // (gap A's films only: gap B has no thermal deformation)
+  // N = 4: gap B's films heat the solid bearing's face and the gears' B faces
+  // (faces 2, 3), as gap A's the block's and the A faces.
   void add_solid_heat(const StepEval<N>& E, int step, const Thermals& T) {
     if (!thermal_deformation()) return;
-    const PanelGrid& F = o_.deformation->bushing().face;
-    for (int g = 0; g < 2; ++g) {
+    for (int f = 0; f < kFaces; ++f) {
+      const int g = f % 2, gap = f / 2;
+      const PanelGrid& F = bearing_face(gap);
+      const FilmProblem& pr = gap == 0 ? E.problem[g] : E.problem_b[g];
       const GapGrid& gg = *geometry(step).gg[g];
       const StructuredGrid& G = gg.grid;
-      if (qg_sum_[g].size() != static_cast<std::size_t>(G.n_xi())) {
-        qg_sum_[g].assign(G.n_xi(), 0.0);
-        ag_sum_[g].assign(G.n_xi(), 0.0);
+      if (qg_sum_[f].size() != static_cast<std::size_t>(G.n_xi())) {
+        qg_sum_[f].assign(G.n_xi(), 0.0);
+        ag_sum_[f].assign(G.n_xi(), 0.0);
       }
       for (int c = 0; c < G.cells(); ++c) {
         const int pch = gg.cell_patch[c];
@@ -843,73 +851,88 @@ class Marcher {
         // gear material: film cells and those under the grooves (no film heat there)
         if (!film && !(pch >= 0 && gg.patches[pch].kind == PatchKind::Groove)) continue;
         const int i = c % G.n_xi();
-        const double A = film ? E.problem[g].film_area(c) : G.area(i);
-        ag_sum_[g][i] += A;
+        const double A = film ? pr.film_area(c) : G.area(i);
+        ag_sum_[f][i] += A;
         if (!film) continue;
-        if (std::isfinite(T[g].gear_heat_flux_w_per_m2[c])) qg_sum_[g][i] += T[g].gear_heat_flux_w_per_m2[c] * A;
+        if (std::isfinite(T[f].gear_heat_flux_w_per_m2[c])) qg_sum_[f][i] += T[f].gear_heat_flux_w_per_m2[c] * A;
         const int k = F.locate(gg.centre_bushing_m[c]);
-        if (k >= 0 && std::isfinite(T[g].bushing_heat_flux_w_per_m2[c])) qb_sum_[k] += T[g].bushing_heat_flux_w_per_m2[c] * A;
+        if (k >= 0 && std::isfinite(T[f].bushing_heat_flux_w_per_m2[c]))
+          qb_sum_[gap][k] += T[f].bushing_heat_flux_w_per_m2[c] * A;
       }
     }
     ++heat_steps_;
   }
+  // The face panels of gap `gap`'s bearing: the block's (gap A) or the solid bearing's (gap B).
+  const PanelGrid& bearing_face(int gap) const {
+    return gap == 0 ? o_.deformation->bushing().face : o_.deformation->solid_bearing()->face;
+  }
   // Face temperature rises from the accumulated fluxes (relaxed), the
   // displacements at every step; returns the largest change of a cell's
-  // thermal displacement (m). Resets the accumulators.
+  // thermal displacement (m). Resets the accumulators. closure: the largest
+  // closing change of a film cell (any gap).
   // With apply false: only the change the update would make (unrelaxed), nothing changed.
   double update_thermal_deformation(double relax, Metrics* m, double* closure = nullptr, bool apply = true) {
     if (closure) *closure = 0;
     if (!thermal_deformation() || heat_steps_ == 0) return 0;
     if (!apply) relax = 1;
-    const PanelGrid& F = o_.deformation->bushing().face;
     const PanelGrid& Gp = o_.deformation->gear().face;
     const double kb = bushing_conductance_ > 0 ? 1 / bushing_conductance_ : 0.0;
     const double kg = gear_conductance_ > 0 ? 1 / gear_conductance_ : 0.0;
-    Eigen::VectorXd nb = dTb_;
-    std::array<Eigen::VectorXd, 2> ng = dTg_;
-    for (int k = 0; k < F.panels(); ++k) {
-      const double rise = qb_sum_[k] / (F.area_m2[k] * heat_steps_) * kb;
-      nb[k] += relax * (rise - nb[k]);
+    std::array<Eigen::VectorXd, kGaps> nb = dTb_;
+    std::array<Eigen::VectorXd, kFaces> ng = dTg_;
+    for (int gap = 0; gap < kGaps; ++gap) {
+      const PanelGrid& F = bearing_face(gap);
+      for (int k = 0; k < F.panels(); ++k) {
+        const double rise = qb_sum_[gap][k] / (F.area_m2[k] * heat_steps_) * kb;
+        nb[gap][k] += relax * (rise - nb[gap][k]);
+      }
+      qb_sum_[gap].setZero();
     }
-    for (int g = 0; g < 2; ++g) {
-      const StructuredGrid& G = geometry(0).gg[g]->grid;
+    for (int f = 0; f < kFaces; ++f) {
+      const StructuredGrid& G = geometry(0).gg[f % 2]->grid;
       std::vector<double> ring(G.n_xi(), 0.0);
       for (int i = 0; i < G.n_xi(); ++i)
-        if (i < static_cast<int>(ag_sum_[g].size()) && ag_sum_[g][i] > 0) ring[i] = qg_sum_[g][i] / ag_sum_[g][i] * kg;
+        if (i < static_cast<int>(ag_sum_[f].size()) && ag_sum_[f][i] > 0) ring[i] = qg_sum_[f][i] / ag_sum_[f][i] * kg;
       for (int k = 0; k < Gp.panels(); ++k) {
         const double r = Gp.centre_m[k].norm();
         const auto it = std::upper_bound(G.xi_faces.begin(), G.xi_faces.end(), r);
         const int i = std::clamp(static_cast<int>(it - G.xi_faces.begin()) - 1, 0, G.n_xi() - 1);
-        ng[g][k] += relax * (ring[i] - ng[g][k]);
+        ng[f][k] += relax * (ring[i] - ng[f][k]);
       }
-      qg_sum_[g].assign(qg_sum_[g].size(), 0.0);
-      ag_sum_[g].assign(ag_sum_[g].size(), 0.0);
+      qg_sum_[f].assign(qg_sum_[f].size(), 0.0);
+      ag_sum_[f].assign(ag_sum_[f].size(), 0.0);
     }
-    qb_sum_.setZero();
     heat_steps_ = 0;
     double change = 0;
     for (int s = 0; s < o_.steps_per_period; ++s) {
       const StepGeometry& sg = geometry(s);
-      std::array<std::vector<double>, 2> un;
-      o_.deformation->thermal_displacement({sg.gg[0].get(), sg.gg[1].get()}, nb, ng, un);
-      for (int g = 0; g < 2; ++g) {
-        for (std::size_t c = 0; c < un[g].size(); ++c) {
-          const double du = un[g][c] - (uT_[s][g].empty() ? 0.0 : uT_[s][g][c]);
-          change = std::max(change, std::abs(du));
-          if (closure && geometry(s).gg[g]->cell_patch[c] == kFilmCell) *closure = std::max(*closure, -du);
+      for (int gap = 0; gap < kGaps; ++gap) {
+        std::array<std::vector<double>, 2> un;
+        const std::array<const GapGrid*, 2> grids{sg.gg[0].get(), sg.gg[1].get()};
+        if (gap == 0)
+          o_.deformation->thermal_displacement(grids, nb[0], {ng[0], ng[1]}, un);
+        else
+          o_.deformation->thermal_displacement_gap_b(grids, nb[1], {ng[2], ng[3]}, un);
+        for (int g = 0; g < 2; ++g) {
+          std::vector<double>& cur = uT_[s][2 * gap + g];
+          for (std::size_t c = 0; c < un[g].size(); ++c) {
+            const double du = un[g][c] - (cur.empty() ? 0.0 : cur[c]);
+            change = std::max(change, std::abs(du));
+            if (closure && geometry(s).gg[g]->cell_patch[c] == kFilmCell) *closure = std::max(*closure, -du);
+          }
+          if (apply) cur = std::move(un[g]);
         }
-        if (apply) uT_[s][g] = std::move(un[g]);
       }
     }
     if (!apply) return change;
     dTb_ = nb;
     dTg_ = ng;
-    m->bushing_face_rise_max_k = dTb_.size() ? dTb_.maxCoeff() : 0.0;
+    m->bushing_face_rise_max_k = dTb_[0].size() ? dTb_[0].maxCoeff() : 0.0;
     m->gear_face_rise_max_k = std::max(dTg_[0].size() ? dTg_[0].maxCoeff() : 0.0, dTg_[1].size() ? dTg_[1].maxCoeff() : 0.0);
     m->thermal_deformation_change_m = change;
     return change;
   }
-  const std::vector<std::array<std::vector<double>, 2>>& thermal_deformation_field() const { return uT_; }
+  const std::vector<Faces>& thermal_deformation_field() const { return uT_; }
   // The gear-grid cells gear g turns through in `steps` march steps (signed
   // with its rotation): how far a bushing-fixed field moves in its frame.
   int turn_cells(int g, const StructuredGrid& G, int steps) const {
@@ -1058,10 +1081,10 @@ class Marcher {
   double thermal_time_ = 0;
   // thermal deformation: per step displacements; the fluxes of the current
   // round (bushing face panels, W; gear rings, W and m^2); face rises (K)
-  std::vector<std::array<std::vector<double>, 2>> uT_;
-  Eigen::VectorXd qb_sum_, dTb_;
-  std::array<std::vector<double>, 2> qg_sum_, ag_sum_;
-  std::array<Eigen::VectorXd, 2> dTg_;
+  std::vector<Faces> uT_;
+  std::array<Eigen::VectorXd, kGaps> qb_sum_, dTb_;  // per gap's bearing (N = 4: the solid bearing's at 1)
+  std::array<std::vector<double>, kFaces> qg_sum_, ag_sum_;
+  std::array<Eigen::VectorXd, kFaces> dTg_;
   int heat_steps_ = 0;
   double bushing_conductance_ = 0, gear_conductance_ = 0;
   int film_solves_ = 0;
@@ -1236,7 +1259,8 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // before), and let the settling close it again
     double closure = 0;
     M.update_thermal_deformation(round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation), &res.metrics, &closure);
-    h.template head<3>() += Vec3::Constant(closure);  // (gap A's: the bushing's face and the gears' A faces)
+    h.template head<3>() += Vec3::Constant(closure);  // gap A's plane and, N = 4, gap B's:
+    if constexpr (N == 4) h[3] += closure;             // (the largest closure of either gap)
     h_start = h;
     res.metrics.thermal_updates++;
     res.metrics.temperature_change_k = dT;
@@ -1737,7 +1761,14 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     }
     if (M.thermal_deformation()) {
       film_range(M.thermal_deformation_field(), &m.thermal_deformation_min_m, &m.thermal_deformation_max_m);
-      res.snapshot_thermal_deformation_m = M.thermal_deformation_field()[nsteps - 1];
+      res.snapshot_thermal_deformation_m = {M.thermal_deformation_field()[nsteps - 1][0],
+                                            M.thermal_deformation_field()[nsteps - 1][1]};
+      if constexpr (N == 4) {
+        m.gap_a.thermal_deformation_min_m = m.thermal_deformation_min_m;
+        m.gap_a.thermal_deformation_max_m = m.thermal_deformation_max_m;
+        film_range(M.thermal_deformation_field(), &m.gap_b.thermal_deformation_min_m,
+                   &m.gap_b.thermal_deformation_max_m, 2);
+      }
     }
     m.total_power_w = m.shear_power_w + m.leakage_power_w;
     m.machine_total_power_w = m.total_power_w * d.interfaces;

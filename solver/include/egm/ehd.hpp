@@ -75,6 +75,11 @@ class DeformationModel {
   void thermal_displacement(const std::array<const GapGrid*, 2>& grids,
                             const Eigen::VectorXd& dT_bushing, const std::array<Eigen::VectorXd, 2>& dT_gear,
                             std::array<std::vector<double>, 2>& u_m) const;
+  // The same for gap B (requires solid_bearing()): dT_solid per solid-bearing
+  // face panel, dT_gear[g] per gear face panel of the gears' B faces.
+  void thermal_displacement_gap_b(const std::array<const GapGrid*, 2>& grids, const Eigen::VectorXd& dT_solid,
+                                  const std::array<Eigen::VectorXd, 2>& dT_gear,
+                                  std::array<std::vector<double>, 2>& u_m) const;
 
  private:
   BushingInfluence bushing_;

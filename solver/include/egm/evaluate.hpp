@@ -166,6 +166,7 @@ struct GapMetrics {
   double contact_area_percent = 0, cavitated_area_percent = 0;
   // elastic deformation over the gap's film cells in the last period (m, + opens the gap; 0 without)
   double elastic_deformation_min_m = 0, elastic_deformation_max_m = 0;
+  double thermal_deformation_min_m = 0, thermal_deformation_max_m = 0;  // the same, thermal (0 without)
   // film temperature over the last period (K; 0 when isothermal): max over
   // steps and cells, mean film-area weighted
   double max_film_temperature_k = 0, mean_film_temperature_k = 0;

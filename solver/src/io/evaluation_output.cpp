@@ -91,6 +91,8 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                   {"cavitated_area_percent", g.cavitated_area_percent},
                   {"elastic_deformation_min_um", g.elastic_deformation_min_m * 1e6},
                   {"elastic_deformation_max_um", g.elastic_deformation_max_m * 1e6},
+                  {"thermal_deformation_min_um", g.thermal_deformation_min_m * 1e6},
+                  {"thermal_deformation_max_um", g.thermal_deformation_max_m * 1e6},
                   {"max_film_temperature_c", g.max_film_temperature_k > 0 ? g.max_film_temperature_k - 273.15 : 0.0},
                   {"mean_film_temperature_c", g.mean_film_temperature_k > 0 ? g.mean_film_temperature_k - 273.15 : 0.0}};
     };
