@@ -29,6 +29,22 @@ std::shared_ptr<DeformationModel> structure_of(const Design& d) {
   so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
   return std::make_shared<DeformationModel>(d, so);
 }
+// The same, coarse (2 mm elements, 3 layers), for the asymmetric tests' run time.
+std::shared_ptr<DeformationModel> coarse_structure_of(const Design& d) {
+  StructureOptions so;
+  so.element_size_m = 2e-3;
+  so.layers = 3;
+  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
+  return std::make_shared<DeformationModel>(d, so);
+}
+// Case 2 at 0.3 p_ref, 0.78 n_ref, inlet 0.05 p_ref (REFERENCE_CASES.md).
+OperatingCondition case2_op() {
+  OperatingCondition op;
+  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
+  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
+  op.speed_rad_per_s = 7800 * kPi / 30;
+  return op;
+}
 }  // namespace
 
 TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
@@ -161,11 +177,7 @@ TEST(Tehd, ElasticEvaluationConvergesUnderGridRefinement) {
 //    column, and the gears' faces).
 TEST(Tehd, AsymmetricMachineDeformsBothGapsAtTheirOwnPressures) {
   const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
-  StructureOptions so;  // coarse, for the test's run time
-  so.element_size_m = 2e-3;
-  so.layers = 3;
-  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
-  auto model = std::make_shared<DeformationModel>(d, so);
+  auto model = coarse_structure_of(d);
   ASSERT_TRUE(model->ok()) << model->report();
   ASSERT_NE(model->solid_bearing(), nullptr);
   ModelOptions o;
@@ -177,10 +189,7 @@ TEST(Tehd, AsymmetricMachineDeformsBothGapsAtTheirOwnPressures) {
   o.max_periods = 1;
   o.deformation = model;
   o.verify_step_equilibrium = true;
-  OperatingCondition op;
-  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
-  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
-  op.speed_rad_per_s = 7800 * kPi / 30;
+  const OperatingCondition op = case2_op();
   const Result r = evaluate(d, op, o);
   ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
   ASSERT_FALSE(r.last_period.empty());
@@ -238,10 +247,7 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
   o.film.cavitation = CavitationModel::MassConserving;
   o.steps_per_period = 8;
   o.max_periods = 20;  // converges in 14 (the temperatures and h_B settle together)
-  OperatingCondition op;  // 0.3 p_ref, 0.78 n_ref, inlet 0.05 p_ref (REFERENCE_CASES.md)
-  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
-  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
-  op.speed_rad_per_s = 7800 * kPi / 30;
+  const OperatingCondition op = case2_op();
   const Result r = evaluate(d, op, o);
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   const Metrics& m = r.metrics;
@@ -284,20 +290,13 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
 //   with gap B's rigid plane further out than without the thermal deformation.
 TEST(Tehd, AsymmetricThermalDeformationOfBothGaps) {
   const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
-  StructureOptions so;  // coarse, for the test's run time
-  so.element_size_m = 2e-3;
-  so.layers = 3;
-  so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
-  auto model = std::make_shared<DeformationModel>(d, so);
+  auto model = coarse_structure_of(d);
   ASSERT_TRUE(model->ok()) << model->report();
   ModelOptions o;  // thermal, JFO
   o.film.cavitation = CavitationModel::MassConserving;
   o.steps_per_period = 8;
   o.max_periods = 30;
-  OperatingCondition op;
-  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
-  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
-  op.speed_rad_per_s = 7800 * kPi / 30;
+  const OperatingCondition op = case2_op();
   const Result rigid = evaluate(d, op, o);
   o.deformation = model;
   o.elastic = false;
