@@ -121,6 +121,35 @@ void BM_ElasticEvaluation(benchmark::State& st) {
 }
 BENCHMARK(BM_ElasticEvaluation)->Args({100, 1000})->Args({200, 2000})->ArgNames({"bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
 
+// The asymmetric machine (Case 2: floating block on gap A, solid bearing on
+// gap B, 4 DOF) at 0.3 p_ref, 0.78 n_ref, inlet 0.05 p_ref, JFO, rigid: arg
+// thermal 0 (isothermal) or 1 (both gaps' films thermal; 20 periods allowed,
+// it needs 14).
+void BM_AsymmetricEvaluation(benchmark::State& st) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
+  egm::ModelOptions o;
+  o.thermal = st.range(0) != 0;
+  o.film.cavitation = egm::CavitationModel::MassConserving;
+  o.max_periods = 20;
+  egm::OperatingCondition op = op_at(62.1, 7800);
+  op.inlet_pressure_pa = egm::kAtmosphere_Pa + 10.35e5;
+  egm::Result r;
+  for (auto _ : st) {
+    r = egm::evaluate(d, op, o);
+    const double power = r.metrics.machine_total_power_w;
+    benchmark::DoNotOptimize(power);
+  }
+  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
+  st.counters["periods"] = r.periods;
+  st.counters["film_solves"] = r.film_solves;
+  st.counters["P_machine_W"] = r.metrics.machine_total_power_w;
+  st.counters["hB_um"] = r.snapshot_state.hb_m * 1e6;
+  st.counters["TmaxB_C"] = o.thermal ? r.metrics.gap_b.max_film_temperature_k - 273.15 : 0.0;
+  st.counters["peak_rss_MB"] = peak_rss_mb();
+}
+BENCHMARK(BM_AsymmetricEvaluation)->Arg(0)->Arg(1)->ArgName("thermal")->Unit(benchmark::kSecond)->Iterations(1);
+
 // Case 1A at 0.4 p_ref, 300 rpm, tilted gap 0.8/6/3 um (cavitates ~6 %).
 void BM_CavitatingFilm(benchmark::State& st) {
   const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1a.toml");

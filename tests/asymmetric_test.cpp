@@ -197,8 +197,9 @@ TEST(Asymmetric, SymmetricDesignHasNoGapB) {
 // the solid bearing's face is the mirror image of the block's, and the
 // mirrored problem is the same Reynolds problem, so at a uniform gap (rigid,
 // isothermal) gap B's films are gap A's at the same uniform gap: same loads
-// and powers to round-off. Gap B must be uniform and needs an asymmetric
-// machine; anything else is refused with a reason.
+// and powers to round-off (a check of the wiring: rigid, gap B runs gap A's
+// film code; its deformation is tehd_test's). Gap B must be uniform and
+// needs an asymmetric machine; anything else is refused with a reason.
 TEST(Asymmetric, FixedGapBIsTheMirroredFilmAtAUniformGap) {
   const Design d = load_design(kDesigns + "case2_asymmetric.toml");
   FixedGapOptions o;
@@ -224,7 +225,7 @@ TEST(Asymmetric, FixedGapBIsTheMirroredFilmAtAUniformGap) {
   EXPECT_NE(bad.message.find("uniform"), std::string::npos) << bad.message;
   const FixedGapResult sym = evaluate_fixed_gap(load_design(kDesigns + "case1b.toml"), case2_op(), s, 0.1, o);
   EXPECT_FALSE(sym.ok);
-  EXPECT_NE(sym.message.find("symmetric"), std::string::npos) << sym.message;
+  EXPECT_NE(sym.message.find("of a symmetric machine"), std::string::npos) << sym.message;
 }
 
 // (6) `egmopt evaluate --fixed-gap-um h0,h1,h2,h_B` on an asymmetric machine
@@ -251,6 +252,7 @@ TEST(Asymmetric, FixedGapCommandEvaluatesBothGaps) {
   printed << t.rdbuf();
   EXPECT_NE(printed.str().find("gears' axial balance"), std::string::npos) << printed.str();
   EXPECT_NE(printed.str().find("machine (gap A + gap B)"), std::string::npos) << printed.str();
+  EXPECT_NE(printed.str().find("fixed uniform gap h_B = 1.5 um"), std::string::npos) << printed.str();
 
   rc = std::system((base + kDesigns + "case1b.toml" + op + "--fixed-gap-um 1.2,2.3,1.8,1.5 --out " + out.string() +
                     " > " + txt + " 2>&1").c_str());
@@ -259,5 +261,5 @@ TEST(Asymmetric, FixedGapCommandEvaluatesBothGaps) {
   std::stringstream err;
   err << t2.rdbuf();
   EXPECT_NE(err.str().find("--fixed-gap-um"), std::string::npos) << err.str();
-  EXPECT_NE(err.str().find("symmetric"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find(" is symmetric"), std::string::npos) << err.str();
 }

@@ -18,6 +18,7 @@
 #include "egm/design_io.hpp"
 #include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
+#include "egm/fixed_gap.hpp"
 #include "egm/gear.hpp"
 
 using namespace egm;
@@ -318,4 +319,49 @@ TEST(Tehd, AsymmetricThermalDeformationOfBothGaps) {
               m.gap_a.thermal_deformation_min_m * 1e6, m.gap_a.thermal_deformation_max_m * 1e6,
               m.gap_b.thermal_deformation_min_m * 1e6, m.gap_b.thermal_deformation_max_m * 1e6, last.hb_m * 1e6,
               last_rigid.hb_m * 1e6, r.periods);
+}
+
+// The fixed-gap what-if of gap B with its elastic deformation (coarse FE),
+// Case 2 at 0.3 p_ref, 0.78 n_ref, uniform gap 1.5 um, isothermal:
+// - the EHD loop converges and its films are those of the deformation it
+//   reports: h - h_B re-derived from the films' own pressures (film + contact)
+//   through displacement_gap_b, within 10x the EHD tolerance;
+// - the solid bearing, held on its cover, deforms less than the floating
+//   block at the same uniform gap (which bends open on its HP side against
+//   its balance), and opens gap B everywhere (compressed by the film).
+TEST(Tehd, FixedGapBDeformsTheSolidBearing) {
+  const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml");
+  auto model = coarse_structure_of(d);
+  ASSERT_TRUE(model->ok()) << model->report();
+  FixedGapOptions o;
+  o.film.cavitation = CavitationModel::MassConserving;
+  o.deformation = model;
+  BushingState s;
+  s.h0_m = s.h1_m = s.h2_m = 1.5e-6;
+  const OperatingCondition op = case2_op();
+  const FixedGapResult ra = evaluate_fixed_gap(d, op, s, 0.0, o);
+  o.solid_bearing_gap = true;
+  const FixedGapResult rb = evaluate_fixed_gap(d, op, s, 0.0, o);
+  ASSERT_TRUE(ra.ok) << ra.message;
+  ASSERT_TRUE(rb.ok) << rb.message;
+  EXPECT_TRUE(rb.ehd_converged);
+  std::array<std::vector<double>, 2> load, u;
+  for (int g = 0; g < 2; ++g) {
+    load[g] = rb.gears[g].film.p_pa;
+    const std::vector<double>& pc = rb.gears[g].contact.pressure_pa;
+    for (std::size_t c = 0; c < load[g].size() && c < pc.size(); ++c) load[g][c] += pc[c];
+  }
+  model->displacement_gap_b(d, GearPair(d.gears), {rb.gears[0].gap.get(), rb.gears[1].gap.get()},
+                            {&load[0], &load[1]}, op, u);
+  double worst = 0;
+  for (int g = 0; g < 2; ++g)
+    for (std::size_t c = 0; c < u[g].size(); ++c)
+      if (rb.gears[g].problem.cell_patch[c] == kFilmCell)
+        worst = std::max(worst, std::abs(rb.gears[g].problem.h_m[c] - s.h0_m - u[g][c]));
+  EXPECT_LT(worst, 10 * o.ehd_tolerance_m);
+  EXPECT_GT(rb.min_deformation_m, 0);
+  EXPECT_LT(rb.max_deformation_m, 0.8 * ra.max_deformation_m);
+  std::printf("uniform 1.5 um: gap A deforms %.3f .. %.3f um, gap B %.3f .. %.3f um (%d / %d EHD iterations)\n",
+              ra.min_deformation_m * 1e6, ra.max_deformation_m * 1e6, rb.min_deformation_m * 1e6,
+              rb.max_deformation_m * 1e6, ra.ehd_iterations, rb.ehd_iterations);
 }

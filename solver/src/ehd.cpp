@@ -159,6 +159,8 @@ void DeformationModel::displacement_gap_b(const Design& d, const GearPair& pair,
                                           const std::array<const std::vector<double>*, 2>& p_cells,
                                           const OperatingCondition& op, std::array<std::vector<double>, 2>& u) const {
   if (!solid_) throw std::logic_error("displacement_gap_b: a symmetric machine has no solid bearing");
+  if (solid_->face.panels() != bushing_.face.panels())
+    throw std::logic_error("displacement_gap_b: the solid bearing's face panels are not the bushing's");
   // the same panel loads as gap A's: the solid bearing's face is the
   // bushing's mirror image (its grooves too), so its face panels are the
   // bushing's; the loads on the bushing's back do not apply (held there)

@@ -789,10 +789,11 @@ class Marcher {
         bushing_conductance_ = tp.bushing_conductance_w_per_m2k;
         gear_conductance_ = tp.gear_conductance_w_per_m2k;
       }
-      if (!out[f].ok()) {
+      if (!out[f].ok()) {  // the first failure is the one reported
+        if (ok)
+          *msg = std::string(gap_b ? "gap B (solid bearing), " : "") + (g == 0 ? "drive" : "driven") +
+                 " gear thermal: " + out[f].message;
         ok = false;
-        *msg = std::string(gap_b ? "gap B (solid bearing), " : "") + (g == 0 ? "drive" : "driven") +
-               " gear thermal: " + out[f].message;
       }
     }
     thermal_time_ += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -1109,6 +1110,10 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         res.message = "options: initial_state: an asymmetric machine needs a finite solid-side gap hb > 0 and rate";
         return res;
       }
+      if (o.deformation && !o.deformation->solid_bearing()) {
+        res.message = "options: deformation: the structure model has no solid bearing (build it from this asymmetric design)";
+        return res;
+      }
     }
     Marcher<N> M(d, op, o);
     const int nsteps = o.steps_per_period;
@@ -1223,7 +1228,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       if (last_norm > 0) dtau *= nrm < 1.5 * last_norm ? 2.0 : 0.25;
       last_norm = nrm;
       if constexpr (N == 4) {
-        // Gap B is uniform: until its asperities touch, its load is what the
+        // Gap B is uniform (rigid, unshaped): until its asperities touch, its load is what the
         // boundary pressures impose (no wedge), the same at any h_B, and its
         // computed stiffness d F_B / d h_B is noise that may take either sign.
         // With the wrong sign (K33 against the squeeze term C33) the long
@@ -1259,8 +1264,10 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // before), and let the settling close it again
     double closure = 0;
     M.update_thermal_deformation(round == 0 ? 1.0 : std::sqrt(o.thermal_relaxation), &res.metrics, &closure);
-    h.template head<3>() += Vec3::Constant(closure);  // gap A's plane and, N = 4, gap B's:
-    if constexpr (N == 4) h[3] += closure;             // (the largest closure of either gap)
+    // both gaps' planes by the largest closure of either (on purpose: a
+    // lift of both only opens the gaps, which the settling closes again)
+    h.template head<3>() += Vec3::Constant(closure);
+    if constexpr (N == 4) h[3] += closure;
     h_start = h;
     res.metrics.thermal_updates++;
     res.metrics.temperature_change_k = dT;

@@ -178,11 +178,12 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
   const int max_thermal = opt.thermal ? opt.max_thermal_iterations : 1;
   for (int tit = 0; tit < max_thermal; ++tit) {
   R.ehd_iterations = 0;
+  R.ehd_converged = false;
   // the EHD fixed point u <- D(p(u)) by Anderson acceleration (as the
   // march's); a film that fails to solve at a new u sends u half way back to
   // the last u whose films solved, up to kRetreats times
   AndersonAccelerator acc(kAndersonDepth, opt.ehd_relaxation, kMaxExtrapolation);
-  std::array<std::vector<double>, 2> u_good;
+  std::array<std::vector<double>, 2> u_good, u_films;  // the last u whose films solved; the films' u
   int retreats = 0;
   for (int it = 0; it < max_it; ++it) {
     for (int g = 0; g < 2; ++g) {
@@ -190,6 +191,7 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
       for (std::size_t c = 0; c < u[g].size(); ++c) G.problem.h_m[c] = h_base[g][c] + u[g][c];
       G.film = solve_film(G.problem, opt.film);
     }
+    u_films = u;
     if (!opt.deformation) break;
     R.ehd_iterations = it + 1;
     if (!R.gears[0].film.summary.ok() || !R.gears[1].film.summary.ok()) {
@@ -231,6 +233,8 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
     for (int g = 0; g < 2; ++g)
       for (std::size_t c = 0; c < u[g].size(); ++c) u[g][c] = next[(g == 0 ? 0 : n0) + static_cast<Eigen::Index>(c)];
   }
+  // out of iterations: report (and go on from) the deformation the films were solved at
+  u = u_films;
   if (!opt.thermal) break;
   R.thermal_iterations = tit + 1;
   if (!R.gears[0].film.summary.ok() || !R.gears[1].film.summary.ok()) break;

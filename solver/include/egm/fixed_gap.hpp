@@ -33,7 +33,7 @@ struct FixedGapOptions {
   // with deformation, the solid bearing's and the gears' B faces'
   // (DeformationModel::displacement_gap_b).
   bool solid_bearing_gap = false;
-  int max_ehd_iterations = 40;          // relaxed fixed point h = h0 + u(p)
+  int max_ehd_iterations = 40;          // fixed point h = h0 + u(p), Anderson-accelerated (relaxation below)
   double ehd_relaxation = 0.6;
   double ehd_tolerance_m = 1e-9;        // max change of u between iterations
   // Thermal coupling (egm/thermal.hpp): film temperature from the energy
