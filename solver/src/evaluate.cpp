@@ -70,6 +70,9 @@ constexpr double kAcceptCorrection = 1e-3;
 constexpr int kEhdAndersonDepth = 5;
 // largest Anderson update, in multiples of the residual's max norm
 constexpr double kEhdMaxExtrapolation = 10.0;
+// the period-map Newton step's Levenberg-Marquardt damping, relative to |B|: its
+// start (and value after a step that did not reduce |G|) and its least
+constexpr double kLmDamping = 0.05, kLmDampingMin = 1e-3;
 // half-way retreats of the EHD update after a failed evaluation, per implicit step
 constexpr int kEhdRetreats = 4;
 // halvings of a Newton correction of an implicit step whose evaluation failed
@@ -1128,6 +1131,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     double accepted_gnorm = std::numeric_limits<double>::infinity();
     Vec accepted_start = Vec::Zero(), accepted_step = Vec::Zero();
     int halvings = 0;
+    double lm_damping = kLmDamping;  // the period-map step's damping, relative to |B|
     Vec last_period_G = Vec::Zero();  // h_end - h_start of the last period marched
     double thermal_omega = std::sqrt(o.thermal_relaxation);
     // the temperature (and thermal shape) fields: how many updates were
@@ -1609,7 +1613,11 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       // directions of the period map (B ~ 0: the bushing drifts for many
       // periods, e.g. with a low-viscosity fluid) it falls back to a
       // damped plain march instead of an unbounded correction.
-      const double mu = 0.05 * std::max(B.norm(), 1e-12);
+      // The damping adapts as in Levenberg-Marquardt: it shrinks (down to
+      // 1e-3 |B|) while the corrections keep reducing |G| through the same
+      // map, and is restored (0.05 |B|) when one does not, so that a slowly
+      // settling neutral direction is followed at a growing pace.
+      const double mu = lm_damping * std::max(B.norm(), 1e-12);
       Vec step = (B.transpose() * B + mu * mu * Mat::Identity()).ldlt().solve(-B.transpose() * G);
       if (!step.allFinite()) step = G;  // plain march
       res.periodic_error = std::max(G.template lpNorm<Eigen::Infinity>(), step.template lpNorm<Eigen::Infinity>()) / hbar;
@@ -1673,10 +1681,15 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       // update changes the map, and the residuals of two maps do not compare)
       if (gnorm > accepted_gnorm && halvings < 2 && march_version == accepted_version) {
         ++halvings;
+        lm_damping = kLmDamping;
         accepted_step *= 0.5;
         h_start = accepted_start + accepted_step;
         continue;
       }
+      if (march_version == accepted_version && gnorm < 0.9 * accepted_gnorm)
+        lm_damping = std::max(kLmDampingMin, 0.3 * lm_damping);
+      else
+        lm_damping = kLmDamping;
       halvings = 0;
       accepted_gnorm = gnorm;
       accepted_version = march_version;
