@@ -214,10 +214,20 @@ std::vector<std::string> StudyProblem::objective_names() const {
 }
 
 std::vector<std::string> StudyProblem::constraint_names() const {
+  // each column holds g = (bound - value) / |bound| (or (value - bound) /
+  // |bound|), not the metric: <= 0 where the constraint holds; named so
   std::vector<std::string> v;
+  char b[64];
   for (const auto& c : constraints_) {
-    if (c.has_min) v.push_back(c.metric + "[" + c.aggregate.text + "]>=" + std::to_string(c.min));
-    if (c.has_max) v.push_back(c.metric + "[" + c.aggregate.text + "]<=" + std::to_string(c.max));
+    const std::string m = c.metric + "[" + c.aggregate.text + "]";
+    if (c.has_min) {
+      std::snprintf(b, sizeof b, ">=%g)", c.min);
+      v.push_back("violation(" + m + b);
+    }
+    if (c.has_max) {
+      std::snprintf(b, sizeof b, "<=%g)", c.max);
+      v.push_back("violation(" + m + b);
+    }
   }
   return v;
 }
