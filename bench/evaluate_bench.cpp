@@ -68,12 +68,13 @@ std::shared_ptr<const egm::DeformationModel> case1b_deformation(benchmark::State
   if (!model->ok()) { st.SkipWithError(model->report().c_str()); return nullptr; }
   return model;
 }
-// The timed evaluations at (range(0) bar, range(1) rpm), skipped unless the
-// last converged; the counters every deformation benchmark reports.
-egm::Result timed_deformation_evaluation(benchmark::State& st, const egm::Design& d, const egm::ModelOptions& o) {
+// The timed evaluations at op, skipped unless the last converged; the
+// counters every such benchmark reports.
+egm::Result timed_evaluation(benchmark::State& st, const egm::Design& d, const egm::OperatingCondition& op,
+                             const egm::ModelOptions& o) {
   egm::Result r;
   for (auto _ : st) {
-    r = egm::evaluate(d, op_at(static_cast<double>(st.range(0)), static_cast<double>(st.range(1))), o);
+    r = egm::evaluate(d, op, o);
     const double power = r.metrics.total_power_w;
     benchmark::DoNotOptimize(power);
   }
@@ -84,6 +85,10 @@ egm::Result timed_deformation_evaluation(benchmark::State& st, const egm::Design
   st.counters["hmin_um"] = r.metrics.h_min_m * 1e6;
   st.counters["peak_rss_MB"] = peak_rss_mb();
   return r;
+}
+// The same at (range(0) bar, range(1) rpm): the deformation benchmarks.
+egm::Result timed_deformation_evaluation(benchmark::State& st, const egm::Design& d, const egm::ModelOptions& o) {
+  return timed_evaluation(st, d, op_at(static_cast<double>(st.range(0)), static_cast<double>(st.range(1))), o);
 }
 
 // The thermal evaluation with the thermal deformation of bushing and gears
@@ -134,19 +139,10 @@ void BM_AsymmetricEvaluation(benchmark::State& st) {
   o.max_periods = 20;
   egm::OperatingCondition op = op_at(62.1, 7800);
   op.inlet_pressure_pa = egm::kAtmosphere_Pa + 10.35e5;
-  egm::Result r;
-  for (auto _ : st) {
-    r = egm::evaluate(d, op, o);
-    const double power = r.metrics.machine_total_power_w;
-    benchmark::DoNotOptimize(power);
-  }
-  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
-  st.counters["periods"] = r.periods;
-  st.counters["film_solves"] = r.film_solves;
+  const egm::Result r = timed_evaluation(st, d, op, o);
   st.counters["P_machine_W"] = r.metrics.machine_total_power_w;
   st.counters["hB_um"] = r.snapshot_state.hb_m * 1e6;
   st.counters["TmaxB_C"] = o.thermal ? r.metrics.gap_b.max_film_temperature_k - 273.15 : 0.0;
-  st.counters["peak_rss_MB"] = peak_rss_mb();
 }
 BENCHMARK(BM_AsymmetricEvaluation)->Arg(0)->Arg(1)->ArgName("thermal")->Unit(benchmark::kSecond)->Iterations(1);
 

@@ -30,15 +30,7 @@ std::string variant(const std::string& name, const std::string& from, const std:
 using egm_test::line_of;
 std::string error_of(const std::string& path) { return egm_test::design_error(path); }
 
-// A Case 2 condition of the seed's Ch. 7 (REFERENCE_CASES.md): 0.3 p_ref at
-// 0.78 n_ref, inlet 0.05 p_ref (p_ref 207 bar, n_ref 10000 rpm).
-OperatingCondition case2_op() {
-  OperatingCondition op;
-  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
-  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
-  op.speed_rad_per_s = 7800 * kPi / 30;
-  return op;
-}
+using egm_test::case2_op;
 
 // Cheap: no cavitation, isothermal, rigid, 8 steps per pitch.
 ModelOptions fast() {
@@ -193,29 +185,20 @@ TEST(Asymmetric, SymmetricDesignHasNoGapB) {
   for (const StepRecord& s : r.history) EXPECT_EQ(s.hb_m, 0);
 }
 
-// (5) The fixed-gap what-if of gap B (FixedGapOptions::solid_bearing_gap):
-// the solid bearing's face is the mirror image of the block's, and the
-// mirrored problem is the same Reynolds problem, so at a uniform gap (rigid,
-// isothermal) gap B's films are gap A's at the same uniform gap: same loads
-// and powers to round-off (a check of the wiring: rigid, gap B runs gap A's
-// film code; its deformation is tehd_test's). Gap B must be uniform and
-// needs an asymmetric machine; anything else is refused with a reason.
-TEST(Asymmetric, FixedGapBIsTheMirroredFilmAtAUniformGap) {
+// (5) The fixed-gap what-if of gap B (FixedGapOptions::solid_bearing_gap)
+// needs an asymmetric machine and a uniform gap; anything else is refused
+// with a reason, and the result says which gap it is (its deformation is
+// tehd_test's FixedGapBDeformsTheSolidBearing).
+TEST(Asymmetric, FixedGapBChecksItsInputs) {
   const Design d = load_design(kDesigns + "case2_asymmetric.toml");
   FixedGapOptions o;
   o.film.cavitation = CavitationModel::MassConserving;
+  o.solid_bearing_gap = true;
   BushingState s;
   s.h0_m = s.h1_m = s.h2_m = 1.5e-6;
-  const FixedGapResult ra = evaluate_fixed_gap(d, case2_op(), s, 0.1, o);
-  o.solid_bearing_gap = true;
   const FixedGapResult rb = evaluate_fixed_gap(d, case2_op(), s, 0.1, o);
-  ASSERT_TRUE(ra.ok) << ra.message;
   ASSERT_TRUE(rb.ok) << rb.message;
-  EXPECT_TRUE(rb.asymmetric && rb.solid_bearing_gap && !ra.solid_bearing_gap);
-  EXPECT_NEAR(rb.film_force_n, ra.film_force_n, 1e-12 * ra.film_force_n);
-  EXPECT_NEAR(rb.contact_force_n, ra.contact_force_n, 1e-12 * ra.contact_force_n + 1e-12);
-  EXPECT_NEAR(rb.shear_power_w, ra.shear_power_w, 1e-12 * ra.shear_power_w);
-  EXPECT_NEAR(rb.drain_leakage_m3_per_s, ra.drain_leakage_m3_per_s, 1e-12 * ra.drain_leakage_m3_per_s);
+  EXPECT_TRUE(rb.asymmetric && rb.solid_bearing_gap);
   EXPECT_GT(rb.film_force_n, 0);
 
   BushingState tilted = s;

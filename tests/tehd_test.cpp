@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <memory>
 
+#include "test_support.hpp"
+
 #include "egm/design_io.hpp"
 #include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
@@ -38,14 +40,7 @@ std::shared_ptr<DeformationModel> coarse_structure_of(const Design& d) {
   so.cache_dir = (std::filesystem::temp_directory_path() / "egm_tehd_test_cache").string();
   return std::make_shared<DeformationModel>(d, so);
 }
-// Case 2 at 0.3 p_ref, 0.78 n_ref, inlet 0.05 p_ref (REFERENCE_CASES.md).
-OperatingCondition case2_op() {
-  OperatingCondition op;
-  op.outlet_pressure_pa = kAtmosphere_Pa + 62.1e5;
-  op.inlet_pressure_pa = kAtmosphere_Pa + 10.35e5;
-  op.speed_rad_per_s = 7800 * kPi / 30;
-  return op;
-}
+using egm_test::case2_op;  // 0.3 p_ref, 0.78 n_ref
 }  // namespace
 
 TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {

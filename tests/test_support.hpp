@@ -8,10 +8,21 @@
 #include <sstream>
 #include <string>
 
+#include "egm/design.hpp"
 #include "egm/design_io.hpp"
 #include "egm/input_error.hpp"
 
 namespace egm_test {
+
+// A Case 2 condition of the seed's Ch. 7 (REFERENCE_CASES.md): 0.3 p_ref at
+// 0.78 n_ref, inlet 0.05 p_ref (p_ref 207 bar, n_ref 10000 rpm).
+inline egm::OperatingCondition case2_op() {
+  egm::OperatingCondition op;
+  op.outlet_pressure_pa = egm::kAtmosphere_Pa + 62.1e5;
+  op.inlet_pressure_pa = egm::kAtmosphere_Pa + 10.35e5;
+  op.speed_rad_per_s = 7800 * egm::kPi / 30;
+  return op;
+}
 
 inline const std::string kSrc = EGM_SOURCE_DIR;
 

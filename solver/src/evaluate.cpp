@@ -457,21 +457,19 @@ class Marcher {
           for (std::size_t c = 0; c < load.size(); ++c) load[c] += pc[c];
         return load;
       };
-      {
-        const std::array<std::vector<double>, 2> load{face_load(E.film[0], E.contact_p[0]),
-                                                      face_load(E.film[1], E.contact_p[1])};
-        std::array<std::vector<double>, 2> ua;
-        o_.deformation->displacement(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&load[0], &load[1]}, op_, ua);
-        un[0] = std::move(ua[0]);
-        un[1] = std::move(ua[1]);
-      }
-      if constexpr (N == 4) {  // gap B: the solid bearing's face and the gears' B faces
-        const std::array<std::vector<double>, 2> load{face_load(E.film_b[0], E.contact_p_b[0]),
-                                                      face_load(E.film_b[1], E.contact_p_b[1])};
-        std::array<std::vector<double>, 2> ub;
-        o_.deformation->displacement_gap_b(d_, pair_, {sg.gg[0].get(), sg.gg[1].get()}, {&load[0], &load[1]}, op_, ub);
-        un[2] = std::move(ub[0]);
-        un[3] = std::move(ub[1]);
+      // each gap's two faces (N = 4: gap B's, the solid bearing's and the gears' B faces)
+      for (int gap = 0; gap < kGaps; ++gap) {
+        const auto& films = gap == 0 ? E.film : E.film_b;
+        const auto& pc = gap == 0 ? E.contact_p : E.contact_p_b;
+        const std::array<std::vector<double>, 2> load{face_load(films[0], pc[0]), face_load(films[1], pc[1])};
+        const std::array<const GapGrid*, 2> grids{sg.gg[0].get(), sg.gg[1].get()};
+        std::array<std::vector<double>, 2> uf;
+        if (gap == 0)
+          o_.deformation->displacement(d_, pair_, grids, {&load[0], &load[1]}, op_, uf);
+        else
+          o_.deformation->displacement_gap_b(d_, pair_, grids, {&load[0], &load[1]}, op_, uf);
+        un[2 * gap] = std::move(uf[0]);
+        un[2 * gap + 1] = std::move(uf[1]);
       }
       E.deformation_change = 0;
       for (int g = 0; g < kFaces; ++g) {
