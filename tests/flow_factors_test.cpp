@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -189,6 +190,36 @@ TEST(RoughnessRatio, Values) {
   EXPECT_DOUBLE_EQ(flow::roughness_ratio(3e-7, 4e-7), -7.0 / 25.0);
   EXPECT_EQ(flow::roughness_ratio(0.0, 0.0), 0.0);
   EXPECT_THROW(flow::roughness_ratio(-1e-7, 1e-7), std::invalid_argument);
+}
+
+// film_factors (the film's per-cell evaluation, sharing the exponentials and
+// erfc) gives what the single functions give, on both sides of the hold at
+// H = 0.5 and of the branch points H = 5, at h = 0 and h < 0, and smooth.
+TEST(FlowFactors, FilmFactorsMatchTheSingleFunctions) {
+  const double sigma = 0.4e-6;
+  // the same formulas; only the compiler's contraction of products into fused
+  // multiply-adds may differ between the two (a few units in the last place)
+  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-14 * std::max(std::abs(a), std::abs(b)); };
+  for (double H : {-1.0, 0.0, 0.2, 0.5, 0.7, 1.0, 2.5, 4.999, 5.0, 5.001, 7.5, 20.0}) {
+    const double h = H * sigma;
+    for (bool slopes : {false, true}) {
+      const flow::FilmFactors f = flow::film_factors(h, sigma, slopes);
+      EXPECT_TRUE(same(f.phi_x, flow::phi_x(H))) << "phi_x at H = " << H;
+      EXPECT_TRUE(same(f.Phi_s, flow::Phi_s(H))) << "Phi_s at H = " << H;
+      EXPECT_TRUE(same(f.hT, flow::gap_compliance_hT(h, sigma))) << "hT at H = " << H;
+      EXPECT_TRUE(same(f.phi_c, flow::phi_c(h, sigma))) << "phi_c at H = " << H;
+      EXPECT_TRUE(same(f.phi_x_slope, slopes ? flow::phi_x_slope(H) : 0.0)) << "phi_x_slope at H = " << H;
+      EXPECT_TRUE(same(f.Phi_s_slope, slopes ? flow::Phi_s_slope(H) : 0.0)) << "Phi_s_slope at H = " << H;
+      EXPECT_TRUE(same(f.phi_c_slope, slopes ? flow::phi_c_slope(h, sigma) : 0.0)) << "phi_c_slope at H = " << H;
+    }
+  }
+  const flow::FilmFactors smooth = flow::film_factors(2e-6, 0.0, true);
+  EXPECT_DOUBLE_EQ(smooth.phi_x, flow::phi_x(kInf));
+  EXPECT_DOUBLE_EQ(smooth.hT, 2e-6);
+  EXPECT_DOUBLE_EQ(smooth.phi_c, 1.0);
+  EXPECT_EQ(smooth.Phi_s, 0.0);
+  EXPECT_EQ(smooth.phi_c_slope, 0.0);
+  EXPECT_THROW(flow::film_factors(1e-6, -1e-7, true), std::invalid_argument);
 }
 
 }  // namespace

@@ -446,6 +446,8 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   Discretization D;
   const int n = G.cells();
   D.unknown.assign(n, -1);
+  D.cell_of.reserve(n);
+  D.inner.reserve(2 * static_cast<std::size_t>(n));  // (at most two faces per cell from the lower-index side)
   for (int c = 0; c < n; ++c)
     if (pr.cell_patch[c] == kFilmCell) {
       D.unknown[c] = static_cast<int>(D.cell_of.size());
@@ -464,18 +466,18 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   // The coefficients at h and, with slopes, their derivatives (analytic:
   // d h_T / dh = phi_c; 0 where held, below H = 0.5 or at the h floor).
   auto coef_at = [&](double h, bool slopes) {
-    const double H = sigma > 0 ? h / sigma : std::numeric_limits<double>::infinity();
     CellCoef k{};
     const double hf = std::max(h, h_flow_min);
-    const double px = flow::phi_x(H);
+    const flow::FilmFactors ff = flow::film_factors(h, sigma, slopes);
+    const double px = ff.phi_x;
     k.k = px * hf * hf * hf / 12.0;
-    k.ht = flow::gap_compliance_hT(h, sigma) + (sigma > 0 ? sigma * ratio * flow::Phi_s(H) : 0.0);
-    k.phic = flow::phi_c(h, sigma);
+    k.ht = ff.hT + (sigma > 0 ? sigma * ratio * ff.Phi_s : 0.0);
+    k.phic = ff.phi_c;
     if (slopes) {
-      const double dpx = sigma > 0 ? flow::phi_x_slope(H) / sigma : 0.0;
+      const double dpx = sigma > 0 ? ff.phi_x_slope / sigma : 0.0;
       k.dk = dpx * hf * hf * hf / 12.0 + (h > h_flow_min ? px * hf * hf / 4.0 : 0.0);
-      k.dht = k.phic + (sigma > 0 ? ratio * flow::Phi_s_slope(H) : 0.0);
-      k.dphic = flow::phi_c_slope(h, sigma);
+      k.dht = k.phic + (sigma > 0 ? ratio * ff.Phi_s_slope : 0.0);
+      k.dphic = ff.phi_c_slope;
     }
     return k;
   };
@@ -764,12 +766,6 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   std::vector<int> upwind;    // built when first needed
   for (int it = 0; it < o.max_newton_iterations; ++it) {
     res.iterations = it + 1;
-    eval(phi, R, true);
-    const double rn = R.lpNorm<Eigen::Infinity>() / scale;
-    // Converged. With a Jacobian wanted, the factorisations are first brought
-    // to the solution's cavity set (below; usually that of the last step).
-    const bool done = rn <= o.newton_tolerance;
-    if (done && !with_jacobian) { res.converged = true; break; }
     // full-film (F) and cavity (C) cells
     nc = 0;
     cav_cells.clear();
@@ -777,7 +773,16 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (phi[u] >= 0) cidx[u] = -1;
       else { cidx[u] = nc++; cav_cells.push_back(u); }
     }
-    if (kept == Kept::None || cidx != prev_cidx) {
+    // the Jacobian's entries are needed only for a new cavity set (J_FF and
+    // the Schur blocks are kept while the set holds)
+    const bool new_set = kept == Kept::None || cidx != prev_cidx;
+    eval(phi, R, new_set);
+    const double rn = R.lpNorm<Eigen::Infinity>() / scale;
+    // Converged. With a Jacobian wanted, the factorisations are first brought
+    // to the solution's cavity set (below; usually that of the last step).
+    const bool done = rn <= o.newton_tolerance;
+    if (done && !with_jacobian) { res.converged = true; break; }
+    if (new_set) {
       j_fill.fill(J, trip);
       // A few cells changing side: delete their rows from the factorisation
       // (new cavity cells) and add them back (new full-film cells), each a
@@ -1149,39 +1154,38 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
     return S;
   }
 
-  // Matrix: depends on h only (Kirchhoff transform).
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(nu + 2 * D.inner.size());
-  std::vector<double> diag(nu, 0.0);
-  for (const InteriorFace& f : D.inner) {
-    const int a = D.unknown[f.P], b = D.unknown[f.N];
-    diag[a] += f.a;
-    diag[b] += f.a;
-    // lower triangle only for CHOLMOD; full for the others
-    if (o.linear_solver == LinearSolverKind::Cholmod) trip.emplace_back(std::max(a, b), std::min(a, b), -f.a);
-    else { trip.emplace_back(a, b, -f.a); trip.emplace_back(b, a, -f.a); }
-  }
-  for (const BoundaryFace& f : D.bnd) diag[D.unknown[f.P]] += f.a;
-  for (int u = 0; u < nu; ++u) trip.emplace_back(u, u, diag[u]);
-  SpMat A(nu, nu);
-  A.setFromTriplets(trip.begin(), trip.end());
-  sum.assembly_time_in_seconds = seconds_since(t0);
-
+  // The Poiseuille matrix (it depends on h only: Kirchhoff transform),
+  // assembled and factorised when first needed: a warm-started JFO solve with
+  // its exact responses never uses it (a sixth of its time, and the cached
+  // factor's memory).
   std::shared_ptr<LinearSolver> solver;
-  if (o.linear_solver == LinearSolverKind::Cholmod) {
-    solver = cached_cholmod(pattern_key(D));
-  } else {
-    solver = make_solver(o);
-  }
-  // Factorised when first needed: a warm-started JFO solve with its exact
-  // responses never uses it (a sixth of its time, and the cached factor's memory).
+  SpMat A;  // (outlives the factorisation: UMFPACK and CG keep a reference to it)
   bool factored = false;
   auto factor = [&](std::string* e) {
     if (factored) return true;
     const auto tf = Clock::now();
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(nu + 2 * D.inner.size());
+    std::vector<double> diag(nu, 0.0);
+    for (const InteriorFace& f : D.inner) {
+      const int a = D.unknown[f.P], b = D.unknown[f.N];
+      diag[a] += f.a;
+      diag[b] += f.a;
+      // lower triangle only for CHOLMOD; full for the others
+      if (o.linear_solver == LinearSolverKind::Cholmod) trip.emplace_back(std::max(a, b), std::min(a, b), -f.a);
+      else { trip.emplace_back(a, b, -f.a); trip.emplace_back(b, a, -f.a); }
+    }
+    for (const BoundaryFace& f : D.bnd) diag[D.unknown[f.P]] += f.a;
+    for (int u = 0; u < nu; ++u) trip.emplace_back(u, u, diag[u]);
+    A.resize(nu, nu);
+    A.setFromTriplets(trip.begin(), trip.end());
+    sum.assembly_time_in_seconds = seconds_since(tf);
+    if (o.linear_solver == LinearSolverKind::Cholmod) solver = cached_cholmod(pattern_key(D));
+    else solver = make_solver(o);
+    const auto tfac = Clock::now();
     if (!solver->factor(A, e)) return false;
     factored = true;
-    sum.factorization_time_in_seconds = seconds_since(tf);
+    sum.factorization_time_in_seconds = seconds_since(tfac);
     return true;
   };
 

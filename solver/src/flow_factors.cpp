@@ -4,6 +4,7 @@
 #include "egm/flow_factors.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -127,6 +128,36 @@ double phi_c_slope(double h_m, double sigma_m) {
   if (sigma_m == 0.0) return 0.0;
   const double H = h_m / sigma_m;
   return std::exp(-0.5 * H * H) * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2) / sigma_m;
+}
+
+FilmFactors film_factors(double h_m, double sigma_m, bool slopes) {
+  check_sigma(sigma_m, "film_factors");
+  FilmFactors f;
+  if (sigma_m == 0.0) {  // the smooth limit H = +inf
+    f.phi_x = phi_x(std::numeric_limits<double>::infinity());
+    f.hT = gap_compliance_hT(h_m, 0.0);
+    f.phi_c = phi_c(h_m, 0.0);
+    return f;
+  }
+  const double H = h_m / sigma_m, Hh = held(H);
+  const bool valid = !(H < kMinValidH) && !std::isinf(H);  // (NaN: the slopes below stay NaN)
+  const double ex = std::exp(-0.56 * Hh);
+  f.phi_x = 1.0 - 0.90 * ex;
+  f.Phi_s = Hh <= 5.0 ? 1.899 * std::pow(Hh, 0.98) * std::exp(-0.92 * Hh + 0.05 * Hh * Hh) : 1.126 * std::exp(-0.25 * Hh);
+  const double erfc_term = std::erfc(-H / std::numbers::sqrt2);
+  const double g = std::exp(-0.5 * H * H);
+  f.hT = 0.5 * h_m * erfc_term + sigma_m * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2) * g;
+  f.phi_c = 0.5 * erfc_term;
+  if (slopes) {
+    if (std::isnan(H)) {
+      f.phi_x_slope = f.Phi_s_slope = H;
+    } else if (valid) {
+      f.phi_x_slope = 0.90 * 0.56 * ex;
+      f.Phi_s_slope = H <= 5.0 ? f.Phi_s * (0.98 / H - 0.92 + 0.10 * H) : -0.25 * f.Phi_s;
+    }
+    f.phi_c_slope = g * (0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2) / sigma_m;
+  }
+  return f;
 }
 
 double roughness_ratio(double sigma1_m, double sigma2_m) {

@@ -32,6 +32,17 @@ double phi_x_slope(double H);
 double Phi_s_slope(double H);
 double phi_c_slope(double h_m, double sigma_m);
 
+// All of the film's factors at one gap h (m), each with the value the
+// functions above give (the same formulas; the exponentials and erfc they
+// share computed once: the film's discretisation evaluates them per cell and
+// solve). Slopes only with `slopes`; for sigma == 0, Phi_s and its slope are 0.
+struct FilmFactors {
+  double phi_x = 1, phi_x_slope = 0;    // of H
+  double Phi_s = 0, Phi_s_slope = 0;    // of H
+  double hT = 0, phi_c = 1, phi_c_slope = 0;  // of h (m)
+};
+FilmFactors film_factors(double h_m, double sigma_m, bool slopes);
+
 // (sigma1^2 - sigma2^2) / sigma^2 with sigma1 the moving (gear) surface; 0 if both are 0.
 double roughness_ratio(double sigma1_m, double sigma2_m);
 
