@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -752,6 +753,50 @@ TEST(FilmVerificationConsistency, FailuresAreStatuses) {
     EXPECT_FALSE(s.summary.ok());
     EXPECT_NE(s.summary.message.find("Dirichlet"), std::string::npos) << s.summary.message;
   }
+}
+
+// film_thickness_range (the metrics' h min and max): on a rectangle of film
+// cells (walls all round) and a tilted plane h = h0 + a x + b y, the range is
+// the plane's values at the rectangle's corners, exactly (second order in
+// general; a plane is reproduced), where the cell centres stop half a cell
+// short. A step added to the field and kept out of `smooth` is held at each
+// cell's value (not extrapolated across); a cut-cell boundary fraction moves
+// the extrapolation to the boundary it gives.
+TEST(FilmThicknessRange, ReachesTheBoundaryOfATiltedPlane) {
+  const StructuredGrid g = StructuredGrid::cartesian(0, 0.02, 20, 0, 0.01, 10);
+  FilmProblem pr = FilmProblem::all_film(g, Fluid::constant(850, 0.03), 1e-6);
+  const double h0 = 1e-6, a = 1e-4, b = -2e-4;  // (m/m)
+  auto plane = [&](double x, double y) { return h0 + a * x + b * y; };
+  for (int j = 0; j < g.n_eta; ++j)
+    for (int i = 0; i < g.n_xi(); ++i) pr.h_m[g.index(i, j)] = plane(g.xi_c(i), g.eta_c(j));
+  egm::FilmThicknessRange r = egm::film_thickness_range(pr, pr.h_m);
+  EXPECT_NEAR(r.min_m, plane(0, 0.01), 1e-15);   // a x + b y least at x = 0, y = 0.01
+  EXPECT_NEAR(r.max_m, plane(0.02, 0), 1e-15);
+  double centre_min = 1;
+  for (double h : pr.h_m) centre_min = std::min(centre_min, h);
+  EXPECT_NEAR(centre_min - r.min_m, 0.5 * (a * 0.001 - b * 0.001), 1e-15);  // half a cell each way
+  // a 0.5 um step up in the last column, not part of the smooth field: held
+  std::vector<double> smooth = pr.h_m;
+  for (int j = 0; j < g.n_eta; ++j) pr.h_m[g.index(g.n_xi() - 1, j)] += 0.5e-6;
+  r = egm::film_thickness_range(pr, smooth);
+  EXPECT_NEAR(r.min_m, plane(0, 0.01), 1e-15);
+  EXPECT_NEAR(r.max_m, plane(0.02, 0) + 0.5e-6, 1e-15);
+  // extrapolated across the step instead, the maximum would overshoot by half the step
+  const egm::FilmThicknessRange across = egm::film_thickness_range(pr, pr.h_m);
+  EXPECT_NEAR(across.max_m - r.max_m, 0.25e-6, 1e-15);
+  // a cut cell: the boundary beyond the last column's face (fraction 0.8 of
+  // the spacing to a patch cell there): the maximum moves out to it
+  FilmProblem cut = pr;
+  cut.h_m = smooth;
+  cut.patch_pressure_pa = {1e5};
+  cut.boundary_fraction.assign(4 * static_cast<std::size_t>(g.cells()), std::numeric_limits<double>::quiet_NaN());
+  const int last = g.n_xi() - 1;
+  for (int j = 0; j < g.n_eta; ++j) {
+    cut.cell_patch[g.index(last, j)] = 0;
+    cut.boundary_fraction[4 * static_cast<std::size_t>(g.index(last - 1, j)) + 1] = 0.8;
+  }
+  r = egm::film_thickness_range(cut, cut.h_m);
+  EXPECT_NEAR(r.max_m, plane(g.xi_c(last - 1) + 0.8 * 0.001, 0), 1e-15);
 }
 
 }  // namespace

@@ -117,8 +117,9 @@ TEST(Tehd, ElasticMarchConvergesAndDrainLeakageRisesWithPressure) {
 // 1000 rpm, isothermal, JFO, the default film grid against refine 1 (4x the
 // cells; the FE model the same). Compared with: the refined run. Measured:
 // h0 5.632 / 5.671 um (0.7 %), h_avg 5.356 / 5.382 um (0.5 %), total power
-// 17.34 / 17.27 W (0.4 %), h_min 0.853 / 0.834 um (2.3 %), drain leakage
-// 0.01124 / 0.01147 l/min (2.0 %). With the solver of 973e5b2 (same model and
+// 17.34 / 17.27 W (0.4 %), h_min 0.820 / 0.817 um (0.4 %; its cell-centre
+// value was 0.853 / 0.834 um, 2.3 %), drain leakage 0.01124 / 0.01147 l/min
+// (2.0 %). With the solver of 973e5b2 (same model and
 // tolerances) the refined run settled further along the equilibrium's tilt
 // mode: h0 5.802 um, h_min 2.7 %, leakage 4.8 %. Before the film loads were
 // integrated over the exact film parts, the equilibrium moved the other way
@@ -126,7 +127,7 @@ TEST(Tehd, ElasticMarchConvergesAndDrainLeakageRisesWithPressure) {
 // the settling asked for a small Newton correction, refine 1 found no
 // periodic state. The tilt mode (h0 down, h2 up: < 1 N per um) turns the
 // film's remaining force error at the default grid (~4 N of 3340, second
-// order) into tenths of a um of h0, so h_min and leakage are kept to the
+// order) into tenths of a um of h0, so the leakage and h0 are kept to the
 // looser bounds below.
 TEST(Tehd, ElasticEvaluationConvergesUnderGridRefinement) {
   const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
@@ -152,7 +153,10 @@ TEST(Tehd, ElasticEvaluationConvergesUnderGridRefinement) {
   constexpr double kTol = 2e-2;  // of the refined run's value (the criterion)
   EXPECT_NEAR(a.total_power_w / b.total_power_w, 1.0, kTol);
   EXPECT_NEAR(a.h_avg_m / b.h_avg_m, 1.0, kTol);
-  EXPECT_NEAR(a.h_min_m / b.h_min_m, 1.0, 4e-2);  // measured 2.3 % (2.7 % before)
+  // h_min with the film's boundary (film_thickness_range): measured 0.4 %; the
+  // cell-centre minimum it replaced was 2.3 % off (first order: half a cell
+  // inside the boundary where the tilted, bent bushing is closest)
+  EXPECT_NEAR(a.h_min_m / b.h_min_m, 1.0, kTol);
   EXPECT_NEAR(a.drain_leakage_m3_per_s / b.drain_leakage_m3_per_s, 1.0, 6e-2);  // measured 2.0 % (4.8 % before): see above
   EXPECT_NEAR(coarse.snapshot_state.h0_m / fine.snapshot_state.h0_m, 1.0, 4e-2);  // measured 0.7 % (2.9 % before)
 }

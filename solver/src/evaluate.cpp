@@ -227,7 +227,9 @@ struct StepEval {
   std::array<FilmProblem, 2> problem;
   std::array<FilmSolution, 2> film;
   std::array<std::vector<double>, 2> contact_p;
-  double h_min = 0, h_max = 0, h_avg = 0;
+  double h_min = 0, h_max = 0, h_avg = 0;  // over the film cells' centres
+  // the range with the film's boundary (film_thickness_range): the metrics'
+  double film_h_min = 0, film_h_max = 0;
   double deformation_change = 0;  // max |u_new - u| of the EHD update (m)
   FaceFields<N> u_new;  // the deformation of this evaluation's pressures (EHD; N = 4: gap B's too)
   // gap B (N = 4 only): the solid bearing's films of both gears
@@ -236,6 +238,7 @@ struct StepEval {
   std::array<FilmSolution, 2> film_b;
   std::array<std::vector<double>, 2> contact_p_b;
   double h_min_b = 0, h_max_b = 0, h_avg_b = 0;
+  double film_h_min_b = 0, film_h_max_b = 0;
   // the thinnest film of the step (both gaps): the Newton limiter's scale
   double gap_min() const {
     if constexpr (N == 4) return std::min(h_min, h_min_b);
@@ -348,11 +351,21 @@ class Marcher {
   // ehd_relaxation towards the one of the new pressures; without (the
   // implicit step, which accelerates it itself) it is left as it is. Either
   // way E.deformation_change is the max |u_new - u| and E.u_new u_new.
+  // The film's thickness range with its boundary (the metrics' h min and
+  // max): the rigid plane and the deformation extrapolated to the boundary,
+  // the gear's shaping held at the cell's value.
+  static void accumulate_film_range(const FilmProblem& pr, const std::vector<double>& shape_h, double& lo, double& hi) {
+    std::vector<double> smooth(pr.h_m.size());
+    for (std::size_t c = 0; c < smooth.size(); ++c) smooth[c] = pr.h_m[c] - shape_h[c];
+    const FilmThicknessRange fr = film_thickness_range(pr, smooth);
+    lo = std::min(lo, fr.min_m);
+    hi = std::max(hi, fr.max_m);
+  }
   StepEval<N> eval(int step, const Vec& h, const Vec& r, bool relax_deformation = true) {
     const StepGeometry& sg = geometry(step);
     StepEval<N> E;
-    E.h_min = std::numeric_limits<double>::infinity();
-    E.h_max = -E.h_min;
+    E.h_min = E.film_h_min = std::numeric_limits<double>::infinity();
+    E.h_max = E.film_h_max = -E.h_min;
     double hsum = 0, asum = 0;
     Vec3 film = Vec3::Zero(), contact = Vec3::Zero();
     // gap A's load derivatives (N = 4: the top-left block of E's matrices)
@@ -441,6 +454,7 @@ class Marcher {
         hsum += pr.h_m[c] * A;
         asum += A;
       }
+      accumulate_film_range(pr, sg.shape_h[g], E.film_h_min, E.film_h_max);
     }
     E.h_avg = hsum / asum;
     E.contact_area /= asum;
@@ -593,8 +607,8 @@ class Marcher {
   bool eval_gap_b(int step, double hb, double rb, StepEval<N>& E) {
     const StepGeometry& sg = geometry(step);
     damping_b_ = film_stiffness_b_ = contact_stiffness_b_ = 0;
-    E.h_min_b = std::numeric_limits<double>::infinity();
-    E.h_max_b = -E.h_min_b;
+    E.h_min_b = E.film_h_min_b = std::numeric_limits<double>::infinity();
+    E.h_max_b = E.film_h_max_b = -E.h_min_b;
     double hsum = 0, asum = 0, film = 0, contact = 0;
     for (int g = 0; g < 2; ++g) {
       const GapGrid& gg = *sg.gg[g];
@@ -665,6 +679,7 @@ class Marcher {
         hsum += pr.h_m[c] * A;
         asum += A;
       }
+      accumulate_film_range(pr, sg.shape_h[g], E.film_h_min_b, E.film_h_max_b);
     }
     E.h_avg_b = hsum / asum;
     E.contact_area_b /= asum;
@@ -1430,10 +1445,10 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           }
         }
         rec.iterations = iters;
-        rec.h_min_m = E.h_min;
-        rec.h_max_m = E.h_max;
+        rec.h_min_m = E.film_h_min;
+        rec.h_max_m = E.film_h_max;
         rec.h_avg_m = E.h_avg;
-        rec.gni = (E.h_max - E.h_min) / (2 * E.h_avg);
+        rec.gni = (E.film_h_max - E.film_h_min) / (2 * E.h_avg);
         rec.contact_area_fraction = E.contact_area;
         // gap metrics of this step (gap A; gap B alike for an asymmetric machine)
         auto summarize = [&](const std::array<FilmProblem, 2>& problems, const std::array<FilmSolution, 2>& films) {
@@ -1465,8 +1480,8 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
             rec.block_residual = M.block_norm(E.residual);
             rec.gear_residual = M.gear_norm(E.residual);
           }
-          rec.h_min_b_m = E.h_min_b;
-          rec.h_max_b_m = E.h_max_b;
+          rec.h_min_b_m = E.film_h_min_b;
+          rec.h_max_b_m = E.film_h_max_b;
           rec.h_avg_b_m = E.h_avg_b;
           rec.contact_area_fraction_b = E.contact_area_b;
           const FixedGapResult fb = summarize(E.problem_b, E.film_b);

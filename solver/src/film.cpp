@@ -131,6 +131,60 @@ double FilmProblem::film_area(int c) const {
   return a;
 }
 
+FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector<double>& smooth) {
+  const StructuredGrid& G = *pr.grid;
+  const int nx = G.n_xi(), ny = G.n_eta;
+  FilmThicknessRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  auto film = [&](int c) { return c >= 0 && pr.cell_patch[c] == kFilmCell; };
+  for (int c = 0; c < G.cells(); ++c) {
+    if (!film(c)) continue;
+    const double h = pr.h_m[c];
+    r.min_m = std::min(r.min_m, h);
+    r.max_m = std::max(r.max_m, h);
+    const int i = c % nx, j = c / nx;
+    double delta[4];  // per side: the extrapolated change to the boundary, NaN where none
+    for (int side = 0; side < 4; ++side) {
+      delta[side] = std::numeric_limits<double>::quiet_NaN();
+      // the neighbour across `side` and across the opposite side (-1: none),
+      // and the centre-to-centre distances to them
+      int nb = -1, op = -1;
+      double d_nb, d_op, d_face;  // d_face: centre to the shared face (or the domain's edge)
+      if (side < 2) {
+        const int di = side == 0 ? -1 : 1;
+        if (i + di >= 0 && i + di < nx) nb = c + di;
+        if (i - di >= 0 && i - di < nx) op = c - di;
+        d_nb = nb >= 0 ? 0.5 * (G.d_xi(i) + G.d_xi(i + di)) : 0.0;
+        d_op = op >= 0 ? 0.5 * (G.d_xi(i) + G.d_xi(i - di)) : 0.0;
+        d_face = 0.5 * G.d_xi(i);
+      } else {
+        const int dj = side == 2 ? -1 : 1;
+        auto at = [&](int jj) { return G.periodic_eta ? c - j * nx + ((jj % ny + ny) % ny) * nx : (jj >= 0 && jj < ny ? c + (jj - j) * nx : -1); };
+        nb = at(j + dj);
+        op = at(j - dj);
+        d_nb = d_op = G.eta_spacing(i);
+        d_face = 0.5 * G.eta_spacing(i);
+      }
+      if (film(nb) || !film(op)) continue;  // not a boundary face, or nothing to extrapolate from
+      double dP = d_face;  // the centre to the boundary
+      if (nb >= 0 && !pr.boundary_fraction.empty()) {
+        const double bf = pr.boundary_fraction[4 * static_cast<std::size_t>(c) + side];
+        if (!std::isnan(bf)) dP = bf * d_nb;
+      }
+      delta[side] = (smooth[c] - smooth[op]) * dP / d_op;
+      r.min_m = std::min(r.min_m, h + delta[side]);
+      r.max_m = std::max(r.max_m, h + delta[side]);
+    }
+    // a corner of the film (boundaries across a xi side and an eta side): both
+    for (int sx = 0; sx < 2; ++sx)
+      for (int se = 2; se < 4; ++se)
+        if (!std::isnan(delta[sx]) && !std::isnan(delta[se])) {
+          r.min_m = std::min(r.min_m, h + delta[sx] + delta[se]);
+          r.max_m = std::max(r.max_m, h + delta[sx] + delta[se]);
+        }
+  }
+  return r;
+}
+
 namespace {
 
 // The Newton and Schur work arrays of the cavitation solver are tens of MB,
