@@ -799,4 +799,31 @@ TEST(FilmThicknessRange, ReachesTheBoundaryOfATiltedPlane) {
   EXPECT_NEAR(r.max_m, plane(g.xi_c(last - 1) + 0.8 * 0.001, 0), 1e-15);
 }
 
+// The same on the gears' kind of grid: polar, periodic in theta, with
+// non-uniform radial faces. A plane h = h0 + a x + b y is linear along each
+// radial line, so the extrapolation to the inner and outer edges is exact
+// there whatever the spacing: the range is the plane's extremes over the edge
+// points at the cells' angles (the film has no theta boundary: periodic).
+TEST(FilmThicknessRange, PolarPeriodicNonUniformGrid) {
+  StructuredGrid g = StructuredGrid::polar(0.01, 0.03, 8, 0, 2 * std::numbers::pi, 48, true);
+  for (int k = 0; k <= g.n_xi(); ++k) {  // faces bunched towards the outer edge
+    const double t = static_cast<double>(k) / g.n_xi();
+    g.xi_faces[k] = 0.01 + 0.02 * std::sqrt(t);
+  }
+  FilmProblem pr = FilmProblem::all_film(g, Fluid::constant(850, 0.03), 1e-6);
+  const double h0 = 10e-6, a = 1e-4, b = 2e-4;
+  auto plane = [&](double r, double t) { return h0 + r * (a * std::cos(t) + b * std::sin(t)); };
+  for (int j = 0; j < g.n_eta; ++j)
+    for (int i = 0; i < g.n_xi(); ++i) pr.h_m[g.index(i, j)] = plane(g.xi_c(i), g.eta_c(j));
+  double lo = 1, hi = -1;
+  for (int j = 0; j < g.n_eta; ++j)
+    for (double r : {0.01, 0.03}) {
+      lo = std::min(lo, plane(r, g.eta_c(j)));
+      hi = std::max(hi, plane(r, g.eta_c(j)));
+    }
+  const egm::FilmThicknessRange fr = egm::film_thickness_range(pr, pr.h_m);
+  EXPECT_NEAR(fr.min_m, lo, 1e-15);
+  EXPECT_NEAR(fr.max_m, hi, 1e-15);
+}
+
 }  // namespace

@@ -200,8 +200,8 @@ TEST(FlowFactors, FilmFactorsMatchTheSingleFunctions) {
   // the same formulas; only the compiler's contraction of products into fused
   // multiply-adds may differ between the two (a few units in the last place)
   auto same = [](double a, double b) { return std::abs(a - b) <= 1e-14 * std::max(std::abs(a), std::abs(b)); };
-  for (double H : {-1.0, 0.0, 0.2, 0.5, 0.7, 1.0, 2.5, 4.999, 5.0, 5.001, 7.5, 20.0}) {
-    const double h = H * sigma;
+  for (double Hs : {-1.0, 0.0, 0.2, 0.5, 0.7, 1.0, 2.5, 4.999, 5.0, 5.001, 7.5, 20.0}) {
+    const double h = Hs * sigma, H = h / sigma;  // (H as film_factors forms it)
     for (bool slopes : {false, true}) {
       const flow::FilmFactors f = flow::film_factors(h, sigma, slopes);
       EXPECT_TRUE(same(f.phi_x, flow::phi_x(H))) << "phi_x at H = " << H;
@@ -215,6 +215,10 @@ TEST(FlowFactors, FilmFactorsMatchTheSingleFunctions) {
   }
   const flow::FilmFactors smooth = flow::film_factors(2e-6, 0.0, true);
   EXPECT_DOUBLE_EQ(smooth.phi_x, flow::phi_x(kInf));
+  EXPECT_EQ(smooth.phi_x_slope, flow::phi_x_slope(kInf));
+  EXPECT_EQ(smooth.Phi_s_slope, 0.0);
+  const flow::FilmFactors nan = flow::film_factors(std::numeric_limits<double>::quiet_NaN(), sigma, true);
+  EXPECT_TRUE(std::isnan(nan.phi_x) && std::isnan(nan.hT) && std::isnan(nan.phi_x_slope) && std::isnan(nan.Phi_s_slope));
   EXPECT_DOUBLE_EQ(smooth.hT, 2e-6);
   EXPECT_DOUBLE_EQ(smooth.phi_c, 1.0);
   EXPECT_EQ(smooth.Phi_s, 0.0);

@@ -1212,8 +1212,8 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   // assembled and factorised when first needed: a warm-started JFO solve with
   // its exact responses never uses it (a sixth of its time, and the cached
   // factor's memory).
+  SpMat A;  // (declared first, so that it outlives the solver: UMFPACK and CG keep a reference to it)
   std::shared_ptr<LinearSolver> solver;
-  SpMat A;  // (outlives the factorisation: UMFPACK and CG keep a reference to it)
   bool factored = false;
   auto factor = [&](std::string* e) {
     if (factored) return true;

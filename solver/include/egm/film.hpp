@@ -72,6 +72,7 @@ struct FilmSummary {
   int jfo_row_updates = 0;              // JFO iterations whose factorisation was updated row by row
   int cavitated_cells = 0;
   double residual = 0;                  // max cell mass imbalance / mass-flow scale
+  // assembly: of the Poiseuille matrix (0 if it was not needed: a warm JFO solve)
   double assembly_time_in_seconds = 0, factorization_time_in_seconds = 0,
          solve_time_in_seconds = 0, wall_time_in_seconds = 0;
   bool ok() const { return status == SolveStatus::Converged; }
