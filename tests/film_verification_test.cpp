@@ -769,25 +769,27 @@ TEST(FilmThicknessRange, ReachesTheBoundaryOfATiltedPlane) {
   auto plane = [&](double x, double y) { return h0 + a * x + b * y; };
   for (int j = 0; j < g.n_eta; ++j)
     for (int i = 0; i < g.n_xi(); ++i) pr.h_m[g.index(i, j)] = plane(g.xi_c(i), g.eta_c(j));
-  egm::FilmThicknessRange r = egm::film_thickness_range(pr, pr.h_m);
+  egm::FilmThicknessRange r = egm::film_thickness_range(pr);
   EXPECT_NEAR(r.min_m, plane(0, 0.01), 1e-15);   // a x + b y least at x = 0, y = 0.01
   EXPECT_NEAR(r.max_m, plane(0.02, 0), 1e-15);
   double centre_min = 1;
   for (double h : pr.h_m) centre_min = std::min(centre_min, h);
   EXPECT_NEAR(centre_min - r.min_m, 0.5 * (a * 0.001 - b * 0.001), 1e-15);  // half a cell each way
-  // a 0.5 um step up in the last column, not part of the smooth field: held
-  std::vector<double> smooth = pr.h_m;
-  for (int j = 0; j < g.n_eta; ++j) pr.h_m[g.index(g.n_xi() - 1, j)] += 0.5e-6;
-  r = egm::film_thickness_range(pr, smooth);
+  // a 0.5 um step up in the last column, given as held: held
+  const std::vector<double> plane_h = pr.h_m;
+  std::vector<double> step(pr.h_m.size(), 0.0);
+  for (int j = 0; j < g.n_eta; ++j) step[g.index(g.n_xi() - 1, j)] = 0.5e-6;
+  for (std::size_t c = 0; c < step.size(); ++c) pr.h_m[c] += step[c];
+  r = egm::film_thickness_range(pr, step);
   EXPECT_NEAR(r.min_m, plane(0, 0.01), 1e-15);
   EXPECT_NEAR(r.max_m, plane(0.02, 0) + 0.5e-6, 1e-15);
   // extrapolated across the step instead, the maximum would overshoot by half the step
-  const egm::FilmThicknessRange across = egm::film_thickness_range(pr, pr.h_m);
+  const egm::FilmThicknessRange across = egm::film_thickness_range(pr);
   EXPECT_NEAR(across.max_m - r.max_m, 0.25e-6, 1e-15);
   // a cut cell: the boundary beyond the last column's face (fraction 0.8 of
   // the spacing to a patch cell there): the maximum moves out to it
   FilmProblem cut = pr;
-  cut.h_m = smooth;
+  cut.h_m = plane_h;
   cut.patch_pressure_pa = {1e5};
   cut.boundary_fraction.assign(4 * static_cast<std::size_t>(g.cells()), std::numeric_limits<double>::quiet_NaN());
   const int last = g.n_xi() - 1;
@@ -795,7 +797,7 @@ TEST(FilmThicknessRange, ReachesTheBoundaryOfATiltedPlane) {
     cut.cell_patch[g.index(last, j)] = 0;
     cut.boundary_fraction[4 * static_cast<std::size_t>(g.index(last - 1, j)) + 1] = 0.8;
   }
-  r = egm::film_thickness_range(cut, cut.h_m);
+  r = egm::film_thickness_range(cut);
   EXPECT_NEAR(r.max_m, plane(g.xi_c(last - 1) + 0.8 * 0.001, 0), 1e-15);
 }
 
@@ -821,7 +823,7 @@ TEST(FilmThicknessRange, PolarPeriodicNonUniformGrid) {
       lo = std::min(lo, plane(r, g.eta_c(j)));
       hi = std::max(hi, plane(r, g.eta_c(j)));
     }
-  const egm::FilmThicknessRange fr = egm::film_thickness_range(pr, pr.h_m);
+  const egm::FilmThicknessRange fr = egm::film_thickness_range(pr);
   EXPECT_NEAR(fr.min_m, lo, 1e-15);
   EXPECT_NEAR(fr.max_m, hi, 1e-15);
 }

@@ -217,17 +217,14 @@ std::vector<std::string> StudyProblem::constraint_names() const {
   // each column holds g = (bound - value) / |bound| (or (value - bound) /
   // |bound|), not the metric: <= 0 where the constraint holds; named so
   std::vector<std::string> v;
-  char b[64];
   for (const auto& c : constraints_) {
-    const std::string m = c.metric + "[" + c.aggregate.text + "]";
-    if (c.has_min) {
-      std::snprintf(b, sizeof b, ">=%g)", c.min);
-      v.push_back("violation(" + m + b);
-    }
-    if (c.has_max) {
-      std::snprintf(b, sizeof b, "<=%g)", c.max);
-      v.push_back("violation(" + m + b);
-    }
+    auto name = [&](const char* op, double bound) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%s%g)", op, bound);
+      return "violation(" + c.metric + "[" + c.aggregate.text + "]" + b;
+    };
+    if (c.has_min) v.push_back(name(">=", c.min));
+    if (c.has_max) v.push_back(name("<=", c.max));
   }
   return v;
 }

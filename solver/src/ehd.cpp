@@ -43,6 +43,17 @@ void cell_displacement(const GapGrid& gg, const PanelGrid& F, const Eigen::Vecto
       u[c] = F.interpolate(ub, gg.centre_bushing_m[c]) + Gp.interpolate(ug, {r * std::cos(t), r * std::sin(t)});
     }
 }
+// A gap's thermal displacement: its bearing's face (the block's or the solid
+// bearing's) and both gears' faces, from their face temperature rises.
+void gap_thermal_displacement(const std::array<const GapGrid*, 2>& grids, const BushingInfluence& bearing,
+                              const GearInfluence& gear, const Eigen::VectorXd& dT_bearing,
+                              const std::array<Eigen::VectorXd, 2>& dT_gear, std::array<std::vector<double>, 2>& u) {
+  const Eigen::VectorXd ub = bearing.K_thermal * dT_bearing;
+  for (int g = 0; g < 2; ++g) {
+    const Eigen::VectorXd ug = gear.K_thermal * dT_gear[g];
+    cell_displacement(*grids[g], bearing.face, ub, gear.face, ug, u[g]);
+  }
+}
 }  // namespace
 
 DeformationModel::DeformationModel(const Design& d, const StructureOptions& o)
@@ -176,14 +187,7 @@ void DeformationModel::thermal_displacement(const std::array<const GapGrid*, 2>&
                                             const Eigen::VectorXd& dT_bushing,
                                             const std::array<Eigen::VectorXd, 2>& dT_gear,
                                             std::array<std::vector<double>, 2>& u) const {
-  const PanelGrid& F = bushing_.face;
-  const PanelGrid& Gp = gear_.face;
-  const Eigen::VectorXd ub = bushing_.K_thermal * dT_bushing;
-  for (int g = 0; g < 2; ++g) {
-    const GapGrid& gg = *grids[g];
-    const Eigen::VectorXd ug = gear_.K_thermal * dT_gear[g];
-    cell_displacement(gg, F, ub, Gp, ug, u[g]);
-  }
+  gap_thermal_displacement(grids, bushing_, gear_, dT_bushing, dT_gear, u);
 }
 
 void DeformationModel::thermal_displacement_gap_b(const std::array<const GapGrid*, 2>& grids,
@@ -191,11 +195,7 @@ void DeformationModel::thermal_displacement_gap_b(const std::array<const GapGrid
                                                   const std::array<Eigen::VectorXd, 2>& dT_gear,
                                                   std::array<std::vector<double>, 2>& u) const {
   if (!solid_) throw std::logic_error("thermal_displacement_gap_b: a symmetric machine has no solid bearing");
-  const Eigen::VectorXd ub = solid_->K_thermal * dT_solid;
-  for (int g = 0; g < 2; ++g) {
-    const Eigen::VectorXd ug = gear_.K_thermal * dT_gear[g];
-    cell_displacement(*grids[g], solid_->face, ub, gear_.face, ug, u[g]);
-  }
+  gap_thermal_displacement(grids, *solid_, gear_, dT_solid, dT_gear, u);
 }
 
 Eigen::VectorXd AndersonAccelerator::next(const Eigen::VectorXd& x, const Eigen::VectorXd& f) {

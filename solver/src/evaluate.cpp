@@ -227,9 +227,7 @@ struct StepEval {
   std::array<FilmProblem, 2> problem;
   std::array<FilmSolution, 2> film;
   std::array<std::vector<double>, 2> contact_p;
-  double h_min = 0, h_max = 0, h_avg = 0;  // over the film cells' centres
-  // the range with the film's boundary (film_thickness_range): the metrics'
-  double film_h_min = 0, film_h_max = 0;
+  double h_min = 0, h_avg = 0;  // h_min over the film cells' centres (the metrics': Marcher::film_range)
   double deformation_change = 0;  // max |u_new - u| of the EHD update (m)
   FaceFields<N> u_new;  // the deformation of this evaluation's pressures (EHD; N = 4: gap B's too)
   // gap B (N = 4 only): the solid bearing's films of both gears
@@ -237,8 +235,7 @@ struct StepEval {
   std::array<FilmProblem, 2> problem_b;
   std::array<FilmSolution, 2> film_b;
   std::array<std::vector<double>, 2> contact_p_b;
-  double h_min_b = 0, h_max_b = 0, h_avg_b = 0;
-  double film_h_min_b = 0, film_h_max_b = 0;
+  double h_min_b = 0, h_avg_b = 0;
   // the thinnest film of the step (both gaps): the Newton limiter's scale
   double gap_min() const {
     if constexpr (N == 4) return std::min(h_min, h_min_b);
@@ -351,21 +348,10 @@ class Marcher {
   // ehd_relaxation towards the one of the new pressures; without (the
   // implicit step, which accelerates it itself) it is left as it is. Either
   // way E.deformation_change is the max |u_new - u| and E.u_new u_new.
-  // The film's thickness range with its boundary (the metrics' h min and
-  // max): the rigid plane and the deformation extrapolated to the boundary,
-  // the gear's shaping held at the cell's value.
-  static void accumulate_film_range(const FilmProblem& pr, const std::vector<double>& shape_h, double& lo, double& hi) {
-    std::vector<double> smooth(pr.h_m.size());
-    for (std::size_t c = 0; c < smooth.size(); ++c) smooth[c] = pr.h_m[c] - shape_h[c];
-    const FilmThicknessRange fr = film_thickness_range(pr, smooth);
-    lo = std::min(lo, fr.min_m);
-    hi = std::max(hi, fr.max_m);
-  }
   StepEval<N> eval(int step, const Vec& h, const Vec& r, bool relax_deformation = true) {
     const StepGeometry& sg = geometry(step);
     StepEval<N> E;
-    E.h_min = E.film_h_min = std::numeric_limits<double>::infinity();
-    E.h_max = E.film_h_max = -E.h_min;
+    E.h_min = std::numeric_limits<double>::infinity();
     double hsum = 0, asum = 0;
     Vec3 film = Vec3::Zero(), contact = Vec3::Zero();
     // gap A's load derivatives (N = 4: the top-left block of E's matrices)
@@ -450,11 +436,9 @@ class Marcher {
           E.contact_friction_power += d_.contact.friction_coefficient * pc * std::abs(pr.u_eta_m_per_s[c]) * A;
         }
         E.h_min = std::min(E.h_min, pr.h_m[c]);
-        E.h_max = std::max(E.h_max, pr.h_m[c]);
         hsum += pr.h_m[c] * A;
         asum += A;
       }
-      accumulate_film_range(pr, sg.shape_h[g], E.film_h_min, E.film_h_max);
     }
     E.h_avg = hsum / asum;
     E.contact_area /= asum;
@@ -607,8 +591,7 @@ class Marcher {
   bool eval_gap_b(int step, double hb, double rb, StepEval<N>& E) {
     const StepGeometry& sg = geometry(step);
     damping_b_ = film_stiffness_b_ = contact_stiffness_b_ = 0;
-    E.h_min_b = E.film_h_min_b = std::numeric_limits<double>::infinity();
-    E.h_max_b = E.film_h_max_b = -E.h_min_b;
+    E.h_min_b = std::numeric_limits<double>::infinity();
     double hsum = 0, asum = 0, film = 0, contact = 0;
     for (int g = 0; g < 2; ++g) {
       const GapGrid& gg = *sg.gg[g];
@@ -675,11 +658,9 @@ class Marcher {
           E.contact_friction_power_b += d_.contact.friction_coefficient * pc * std::abs(pr.u_eta_m_per_s[c]) * A;
         }
         E.h_min_b = std::min(E.h_min_b, pr.h_m[c]);
-        E.h_max_b = std::max(E.h_max_b, pr.h_m[c]);
         hsum += pr.h_m[c] * A;
         asum += A;
       }
-      accumulate_film_range(pr, sg.shape_h[g], E.film_h_min_b, E.film_h_max_b);
     }
     E.h_avg_b = hsum / asum;
     E.contact_area_b /= asum;
@@ -878,6 +859,18 @@ class Marcher {
       }
     }
     ++heat_steps_;
+  }
+  // The film thickness's range over both gears' films of a step's evaluation
+  // (gap A, or gap B's), with the film's boundary (film_thickness_range, the
+  // gear's shaping held): the metrics' h min and max, for the recorded steps.
+  FilmThicknessRange film_range(const StepEval<N>& E, int step, bool gap_b) const {
+    FilmThicknessRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (int g = 0; g < 2; ++g) {
+      const FilmThicknessRange f = film_thickness_range(gap_b ? E.problem_b[g] : E.problem[g], steps_[step].shape_h[g]);
+      r.min_m = std::min(r.min_m, f.min_m);
+      r.max_m = std::max(r.max_m, f.max_m);
+    }
+    return r;
   }
   // The face panels of gap `gap`'s bearing: the block's (gap A) or the solid bearing's (gap B).
   const PanelGrid& bearing_face(int gap) const {
@@ -1445,10 +1438,11 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           }
         }
         rec.iterations = iters;
-        rec.h_min_m = E.film_h_min;
-        rec.h_max_m = E.film_h_max;
+        const FilmThicknessRange range = M.film_range(E, s, false);
+        rec.h_min_m = range.min_m;
+        rec.h_max_m = range.max_m;
         rec.h_avg_m = E.h_avg;
-        rec.gni = (E.film_h_max - E.film_h_min) / (2 * E.h_avg);
+        rec.gni = (range.max_m - range.min_m) / (2 * E.h_avg);
         rec.contact_area_fraction = E.contact_area;
         // gap metrics of this step (gap A; gap B alike for an asymmetric machine)
         auto summarize = [&](const std::array<FilmProblem, 2>& problems, const std::array<FilmSolution, 2>& films) {
@@ -1480,8 +1474,9 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
             rec.block_residual = M.block_norm(E.residual);
             rec.gear_residual = M.gear_norm(E.residual);
           }
-          rec.h_min_b_m = E.film_h_min_b;
-          rec.h_max_b_m = E.film_h_max_b;
+          const FilmThicknessRange range_b = M.film_range(E, s, true);
+          rec.h_min_b_m = range_b.min_m;
+          rec.h_max_b_m = range_b.max_m;
           rec.h_avg_b_m = E.h_avg_b;
           rec.contact_area_fraction_b = E.contact_area_b;
           const FixedGapResult fb = summarize(E.problem_b, E.film_b);

@@ -131,7 +131,7 @@ double FilmProblem::film_area(int c) const {
   return a;
 }
 
-FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector<double>& smooth) {
+FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector<double>& held) {
   const StructuredGrid& G = *pr.grid;
   const int nx = G.n_xi(), ny = G.n_eta;
   FilmThicknessRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
@@ -170,7 +170,8 @@ FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector
         const double bf = pr.boundary_fraction[4 * static_cast<std::size_t>(c) + side];
         if (!std::isnan(bf)) dP = bf * d_nb;
       }
-      delta[side] = (smooth[c] - smooth[op]) * dP / d_op;
+      const double dh = pr.h_m[c] - pr.h_m[op] - (held.empty() ? 0.0 : held[c] - held[op]);
+      delta[side] = dh * dP / d_op;  // (dh: the extrapolated part's difference)
       r.min_m = std::min(r.min_m, h + delta[side]);
       r.max_m = std::max(r.max_m, h + delta[side]);
     }

@@ -189,14 +189,14 @@ ShearField film_shear(const FilmProblem& problem, const FilmSolution& sol, const
 // or wall neighbour, or the domain's edge: at the cut-cell position if
 // boundary_fraction gives one, else at the face) the value extrapolated
 // linearly from the cell and its film neighbour on the opposite side, and at
-// a corner (boundaries across both a xi and an eta side) both changes. Only
-// `smooth_m` (per cell; e.g. the rigid plane and the deformation) is
-// extrapolated, the rest of h_m held at the cell's value (a step of the
-// gear's shaping has no slope to extrapolate). A cell-centre minimum is half
+// a corner (boundaries across both a xi and an eta side) both changes. The
+// part `held_m` of h_m (per cell, or empty: none; e.g. the gear's shaping: a
+// step has no slope to extrapolate) is held at the cell's value, the rest
+// (the rigid plane, the deformation) extrapolated. A cell-centre minimum is half
 // a cell inside a boundary where the gap is thinnest (the tilted bushing's
 // lowest corner), first-order in the cell size; this is second order.
 struct FilmThicknessRange { double min_m = 0, max_m = 0; };
-FilmThicknessRange film_thickness_range(const FilmProblem& problem, const std::vector<double>& smooth_m);
+FilmThicknessRange film_thickness_range(const FilmProblem& problem, const std::vector<double>& held_m = {});
 
 // Film force: sum over film cells of (p - p_ref) dA (N) and its centroid in
 // grid coordinates (xi, eta as Cartesian x, y; for polar grids, x = r cos t, y = r sin t).
