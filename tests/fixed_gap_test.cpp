@@ -11,6 +11,11 @@
 #include "egm/design_io.hpp"
 #include "egm/fixed_gap.hpp"
 #include "egm/gap.hpp"
+#include "egm/image.hpp"
+#include "egm/io.hpp"
+
+#include <png.h>
+#include <limits>
 
 #include <algorithm>
 #include <cstdio>
@@ -340,4 +345,73 @@ TEST(FixedGap, JfoWarmStartLandsOnTheColdSolution) {
     // warm, where the cold solve happened to stop at 4e-15)
     EXPECT_LT(std::abs(warm.net_mass_error_kg_per_s), 1e-8 * flow);
   }
+}
+
+// The field maps drawn together (write_field_pngs, which locates the cell
+// under each pixel once for all of them) each show their own field: a field
+// 0 on the drive gear's film and 1 on the driven gear's is drawn with
+// viridis(0) on the left gear and viridis(1) on the right, the field swapped
+// the other way round, and a single map (write_field_png) is pixel for pixel
+// the first of the pair.
+TEST(FixedGap, FieldMapsDrawnTogetherShowTheirOwnFields) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  const GearPair pair(d.gears);
+  const GapGrid g0 = build_gap_grid(d, pair, 0, 0.0, GridOptions{});
+  const GapGrid g1 = build_gap_grid(d, pair, 1, 0.0, GridOptions{});
+  const std::vector<const GapGrid*> grids{&g0, &g1};
+  auto field = [&](double v0, double v1) {
+    io::CellField f{"side", {}};
+    for (const GapGrid* gg : grids) {
+      std::vector<double> v(gg->grid.cells(), std::numeric_limits<double>::quiet_NaN());
+      for (int c = 0; c < gg->grid.cells(); ++c)
+        if (gg->cell_patch[c] == GapGrid::kFilm) v[c] = gg == &g0 ? v0 : v1;
+      f.per_gear.push_back(v);
+    }
+    return f;
+  };
+  const io::CellField a = field(0, 1), b = field(1, 0);
+  const fs::path dir = fs::temp_directory_path() / "egm_field_maps";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  io::write_field_pngs(d, pair, grids, {{(dir / "a.png").string(), &a, "a", "-"}, {(dir / "b.png").string(), &b, "b", "-"}});
+  io::write_field_png((dir / "single.png").string(), d, pair, grids, a, "a", "-", 1.0);
+  // decoded RGB rows
+  auto read = [](const fs::path& p, int* w) {
+    png_image im{};
+    im.version = PNG_IMAGE_VERSION;
+    EXPECT_TRUE(png_image_begin_read_from_file(&im, p.string().c_str())) << p;
+    im.format = PNG_FORMAT_RGB;
+    std::vector<std::uint8_t> px(PNG_IMAGE_SIZE(im));
+    EXPECT_TRUE(png_image_finish_read(&im, nullptr, px.data(), 0, nullptr)) << p;
+    *w = static_cast<int>(im.width);
+    return px;
+  };
+  int w = 0;
+  const auto pa = read(dir / "a.png", &w), pb = read(dir / "b.png", &w), ps = read(dir / "single.png", &w);
+  EXPECT_EQ(pa, ps);
+  // the mean pixel column of each colour, and how many pixels have it, left
+  // of the colour bar (the 260 px on the right, whose ends have both colours)
+  auto where = [&](const std::vector<std::uint8_t>& px, img::Rgb c, double* mean_x) {
+    long n = 0;
+    double sx = 0;
+    for (std::size_t k = 0; k + 2 < px.size(); k += 3)
+      if (static_cast<int>((k / 3) % static_cast<std::size_t>(w)) < w - 260 && px[k] == c.r && px[k + 1] == c.g &&
+          px[k + 2] == c.b) {
+        ++n;
+        sx += static_cast<double>((k / 3) % static_cast<std::size_t>(w));
+      }
+    *mean_x = n ? sx / n : 0;
+    return n;
+  };
+  const img::Rgb lo = img::colormap(0), hi = img::colormap(1);
+  double xa0, xa1, xb0, xb1;
+  const long na0 = where(pa, lo, &xa0), na1 = where(pa, hi, &xa1), nb0 = where(pb, lo, &xb0), nb1 = where(pb, hi, &xb1);
+  EXPECT_GT(na0, 100000);  // each gear's film covers ~1/6 of the 1400 x 900 map
+  EXPECT_GT(na1, 100000);
+  EXPECT_LT(xa0, 0.45 * w);  // drive gear on the left
+  EXPECT_GT(xa1, 0.45 * w);
+  EXPECT_EQ(nb0, na1);  // b is a with the gears' values swapped
+  EXPECT_EQ(nb1, na0);
+  EXPECT_DOUBLE_EQ(xb0, xa1);
+  EXPECT_DOUBLE_EQ(xb1, xa0);
 }

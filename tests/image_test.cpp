@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <png.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -136,6 +137,37 @@ TEST_F(ImageTest, FillByColoursTheKnownRegionOnly) {
   EXPECT_TRUE(eq(d.at(89, 89), kBlue));
   EXPECT_TRUE(eq(d.at(9, 50), kWhite));
   EXPECT_TRUE(eq(d.at(90, 50), kWhite));
+}
+
+// fill_by_index visits the pixels fill_by visits, with the same world
+// centres, numbered 0, 1, ... row by row: the index a caller stores what lies
+// under a pixel by (the evaluation's field maps) must find it again.
+TEST_F(ImageTest, FillByIndexNumbersThePlotBoxRowByRow) {
+  Canvas cv(60, 40, kWhite);
+  cv.set_view(-2, 2, -1, 1, 5, 3, 54, 34);  // box 50 x 32 px
+  EXPECT_EQ(cv.plot_box_pixels(), 50u * 32u);
+  std::vector<std::array<double, 2>> seen, seen_index;
+  cv.fill_by([&](double x, double y) -> std::optional<Rgb> {
+    seen.push_back({x, y});
+    return std::nullopt;
+  });
+  std::size_t next = 0;
+  bool in_order = true;
+  cv.fill_by_index([&](std::size_t k, double x, double y) -> std::optional<Rgb> {
+    in_order = in_order && k == next++;
+    seen_index.push_back({x, y});
+    return k == 0 || k == 50 ? std::optional<Rgb>(kRed) : std::nullopt;
+  });
+  EXPECT_TRUE(in_order);
+  ASSERT_EQ(seen_index.size(), cv.plot_box_pixels());
+  EXPECT_EQ(seen_index, seen);
+  std::string err;
+  ASSERT_TRUE(cv.write_png(file("index.png"), &err)) << err;
+  Decoded d;
+  ASSERT_TRUE(read_png(file("index.png"), &d));
+  EXPECT_TRUE(eq(d.at(5, 3), kRed));   // k = 0: the box's top-left pixel
+  EXPECT_TRUE(eq(d.at(5, 4), kRed));   // k = 50: the first of its second row
+  EXPECT_TRUE(eq(d.at(6, 3), kWhite));
 }
 
 TEST_F(ImageTest, LinesPassThroughKnownPixels) {

@@ -2,6 +2,7 @@
 // Minimal raster drawing and PNG output (libpng) for pictures a person looks
 // at: field maps, geometry views, x-y plots. No sub-model uses this; io code does.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -40,6 +41,11 @@ class Canvas {
 
   // Colour every pixel of the plot box whose world centre gets a colour.
   void fill_by(const std::function<std::optional<Rgb>(double x, double y)>& f);
+  // The same with the pixel's index in the plot box too (row by row from its
+  // top-left, 0 ... plot_box_pixels() - 1): for callers that compute what lies
+  // under each pixel once and draw several pictures of it.
+  void fill_by_index(const std::function<std::optional<Rgb>(std::size_t k, double x, double y)>& f);
+  std::size_t plot_box_pixels() const;
   void line(double x0, double y0, double x1, double y1, Rgb c, int thickness_px = 1);
   void polyline(const std::vector<Point>& pts, Rgb c, bool closed, int thickness_px = 1);
   void circle(double cx, double cy, double r, Rgb c, int thickness_px = 1);

@@ -33,6 +33,20 @@ void write_field_png(const std::string& path, const Design& d, const GearPair& p
                      const std::vector<const GapGrid*>& grids, const CellField& field,
                      const std::string& title, const std::string& unit, double scale);
 
+// One map of write_field_pngs: its file and field, labelled as write_field_png's.
+struct FieldMap {
+  std::string path;
+  const CellField* field = nullptr;
+  std::string title, unit;
+  double scale = 1.0;
+};
+// The maps of several fields over the same grids, each as write_field_png
+// draws it. The cell under each pixel is located once for all of them (a
+// frame transformation and a polar search in each gear's grid for each of the
+// 1.1 M pixels: most of a map's time).
+void write_field_pngs(const Design& d, const GearPair& pair, const std::vector<const GapGrid*>& grids,
+                      const std::vector<FieldMap>& maps);
+
 }  // namespace egm::io
 
 #include "egm/fixed_gap.hpp"

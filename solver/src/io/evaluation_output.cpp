@@ -182,9 +182,20 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     mpc.per_gear.push_back(f);
   }
   std::vector<CellField> fields{h, p, th, pc, mh, mp, mth, mpc};
+  // the optional maps' fields, alive until the maps are drawn
+  CellField tf{"temperature_c", {}}, mtf{"mean_temperature_c", {}}, uef{"elastic_deformation_um", {}},
+      utf{"thermal_deformation_um", {}};
+  std::vector<FieldMap> maps{
+      {dir + "/h.png", &h, "film thickness", "h [um]"},
+      {dir + "/p.png", &p, "pressure (gauge)", "p [bar]"},
+      {dir + "/theta.png", &th, "fluid fraction theta", "theta"},
+      {dir + "/contact.png", &pc, "asperity contact pressure", "p_c [bar]"},
+      {dir + "/mean_h.png", &mh, "period-averaged film thickness", "h [um]"},
+      {dir + "/mean_p.png", &mp, "period-averaged pressure (gauge)", "p [bar]"},
+      {dir + "/mean_theta.png", &mth, "period-averaged fluid fraction", "theta"},
+      {dir + "/mean_contact.png", &mpc, "period-averaged contact pressure", "p_c [bar]"}};
   if (o.thermal && r.mean_temperature_k[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
       r.mean_temperature_k[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
-    CellField tf{"temperature_c", {}}, mtf{"mean_temperature_c", {}};
     for (int g = 0; g < 2; ++g) {
       const GearGapResult& G = r.snapshot.gears[g];
       std::vector<double> tc(G.problem.h_m.size(), nan), mt(G.problem.h_m.size(), nan);
@@ -197,46 +208,35 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     }
     fields.push_back(tf);
     fields.push_back(mtf);
-    write_field_png(dir + "/temperature.png", d, pair, grids, tf, "film temperature", "T [C]", 1.0);
-    write_field_png(dir + "/mean_temperature.png", d, pair, grids, mtf, "period-averaged film temperature", "T [C]", 1.0);
+    maps.push_back({dir + "/temperature.png", &tf, "film temperature", "T [C]"});
+    maps.push_back({dir + "/mean_temperature.png", &mtf, "period-averaged film temperature", "T [C]"});
   }
   if (r.snapshot_elastic_deformation_m[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
       r.snapshot_elastic_deformation_m[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
-    CellField uf{"elastic_deformation_um", {}};
     for (int g = 0; g < 2; ++g) {
       const GearGapResult& G = r.snapshot.gears[g];
       std::vector<double> u(G.problem.h_m.size(), nan);
       for (std::size_t c = 0; c < u.size(); ++c)
         if (G.problem.cell_patch[c] == kFilmCell) u[c] = r.snapshot_elastic_deformation_m[g][c] * 1e6;
-      uf.per_gear.push_back(u);
+      uef.per_gear.push_back(u);
     }
-    fields.push_back(uf);
-    write_field_png(dir + "/elastic_deformation.png", d, pair, grids, uf,
-                    "elastic deformation, bushing + gears (+ opens the gap)", "u [um]", 1.0);
+    fields.push_back(uef);
+    maps.push_back({dir + "/elastic_deformation.png", &uef, "elastic deformation, bushing + gears (+ opens the gap)", "u [um]"});
   }
   if (r.snapshot_thermal_deformation_m[0].size() == r.snapshot.gears[0].problem.h_m.size() &&
       r.snapshot_thermal_deformation_m[1].size() == r.snapshot.gears[1].problem.h_m.size()) {
-    CellField uf{"thermal_deformation_um", {}};
     for (int g = 0; g < 2; ++g) {
       const GearGapResult& G = r.snapshot.gears[g];
       std::vector<double> u(G.problem.h_m.size(), nan);
       for (std::size_t c = 0; c < u.size(); ++c)
         if (G.problem.cell_patch[c] == kFilmCell) u[c] = r.snapshot_thermal_deformation_m[g][c] * 1e6;
-      uf.per_gear.push_back(u);
+      utf.per_gear.push_back(u);
     }
-    fields.push_back(uf);
-    write_field_png(dir + "/thermal_deformation.png", d, pair, grids, uf, "thermal deformation (+ opens the gap)",
-                    "u_T [um]", 1.0);
+    fields.push_back(utf);
+    maps.push_back({dir + "/thermal_deformation.png", &utf, "thermal deformation (+ opens the gap)", "u_T [um]"});
   }
   write_gap_vtk(dir + "/fields.vtk", grids, fields);
-  write_field_png(dir + "/h.png", d, pair, grids, h, "film thickness", "h [um]", 1.0);
-  write_field_png(dir + "/p.png", d, pair, grids, p, "pressure (gauge)", "p [bar]", 1.0);
-  write_field_png(dir + "/theta.png", d, pair, grids, th, "fluid fraction theta", "theta", 1.0);
-  write_field_png(dir + "/contact.png", d, pair, grids, pc, "asperity contact pressure", "p_c [bar]", 1.0);
-  write_field_png(dir + "/mean_h.png", d, pair, grids, mh, "period-averaged film thickness", "h [um]", 1.0);
-  write_field_png(dir + "/mean_p.png", d, pair, grids, mp, "period-averaged pressure (gauge)", "p [bar]", 1.0);
-  write_field_png(dir + "/mean_theta.png", d, pair, grids, mth, "period-averaged fluid fraction", "theta", 1.0);
-  write_field_png(dir + "/mean_contact.png", d, pair, grids, mpc, "period-averaged contact pressure", "p_c [bar]", 1.0);
+  write_field_pngs(d, pair, grids, maps);
 }
 
 }  // namespace egm::io

@@ -121,8 +121,9 @@ void write_fixed_gap_outputs(const std::string& dir, const Design& d, const Oper
     qr.per_gear.push_back(qv);
   }
   std::vector<CellField> fields{h, p, th, pc, tau, Hs, qr};
+  CellField tf{"temperature_c", {}};  // (alive until the maps are drawn)
+  std::vector<FieldMap> maps;
   if (r.thermal) {
-    CellField tf{"temperature_c", {}};
     for (const GearGapResult& G : r.gears) {
       std::vector<double> tc(G.problem.h_m.size(), std::numeric_limits<double>::quiet_NaN());
       for (std::size_t c = 0; c < tc.size(); ++c)
@@ -130,16 +131,17 @@ void write_fixed_gap_outputs(const std::string& dir, const Design& d, const Oper
       tf.per_gear.push_back(tc);
     }
     fields.push_back(tf);
-    write_field_png(dir + "/temperature.png", d, pair, grids, tf, "film temperature", "T [C]", 1.0);
+    maps.push_back({dir + "/temperature.png", &tf, "film temperature", "T [C]"});
   }
   write_gap_vtk(dir + "/fields.vtk", grids, fields);
-  write_field_png(dir + "/shear.png", d, pair, grids, tau, "shear stress on the gear face", "tau [kPa]", 1.0);
-  write_field_png(dir + "/radial_flux.png", d, pair, grids, qr, "radial pressure flux (smooth-film estimate)", "q_r [um^2/s]", 1.0);
-  if (sigma > 0) write_field_png(dir + "/film_parameter.png", d, pair, grids, Hs, "film parameter H = h/sigma", "H", 1.0);
-  write_field_png(dir + "/contact.png", d, pair, grids, pc, "asperity contact pressure", "p_c [bar]", 1.0);
-  write_field_png(dir + "/theta.png", d, pair, grids, th, "fluid fraction theta (1 = full film)", "theta", 1.0);
-  write_field_png(dir + "/h.png", d, pair, grids, h, "film thickness", "h [um]", 1.0);
-  write_field_png(dir + "/p.png", d, pair, grids, p, "film pressure (gauge)", "p [bar]", 1.0);
+  maps.push_back({dir + "/shear.png", &tau, "shear stress on the gear face", "tau [kPa]"});
+  maps.push_back({dir + "/radial_flux.png", &qr, "radial pressure flux (smooth-film estimate)", "q_r [um^2/s]"});
+  if (sigma > 0) maps.push_back({dir + "/film_parameter.png", &Hs, "film parameter H = h/sigma", "H"});
+  maps.push_back({dir + "/contact.png", &pc, "asperity contact pressure", "p_c [bar]"});
+  maps.push_back({dir + "/theta.png", &th, "fluid fraction theta (1 = full film)", "theta"});
+  maps.push_back({dir + "/h.png", &h, "film thickness", "h [um]"});
+  maps.push_back({dir + "/p.png", &p, "film pressure (gauge)", "p [bar]"});
+  write_field_pngs(d, pair, grids, maps);
 }
 
 }  // namespace egm::io

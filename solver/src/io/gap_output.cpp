@@ -54,6 +54,9 @@ void write_gap_vtk(const std::string& path, const std::vector<const GapGrid*>& g
 
 namespace {
 
+// The field maps' size and the width kept for the colour bar on their right.
+constexpr int kMapWidthPx = 1400, kMapHeightPx = 900, kMapRightMarginPx = 260;
+
 // Which gear's cell is under bushing point p: prefer a film cell.
 struct Hit { int gear = -1; int cell = -1; };
 
@@ -178,38 +181,59 @@ void write_geometry_png(const std::string& path, const Design& d, const GearPair
 void write_field_png(const std::string& path, const Design& d, const GearPair& pair,
                      const std::vector<const GapGrid*>& grids, const CellField& field,
                      const std::string& title, const std::string& unit, double scale) {
-  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
-  for (std::size_t g = 0; g < grids.size(); ++g)
-    for (int c = 0; c < grids[g]->grid.cells(); ++c)
-      if (std::isfinite(field.per_gear[g][c])) {
-        vmin = std::min(vmin, field.per_gear[g][c] * scale);
-        vmax = std::max(vmax, field.per_gear[g][c] * scale);
+  write_field_pngs(d, pair, grids, {FieldMap{path, &field, title, unit, scale}});
+}
+
+void write_field_pngs(const Design& d, const GearPair& pair, const std::vector<const GapGrid*>& grids,
+                      const std::vector<FieldMap>& maps) {
+  // the cell under each pixel of the plot box (the same box in every map)
+  std::vector<Hit> hits;
+  {
+    img::Canvas cv(kMapWidthPx, kMapHeightPx);
+    setup_view(cv, pair, d, kMapRightMarginPx);
+    hits.resize(cv.plot_box_pixels());
+    cv.fill_by_index([&](std::size_t k, double x, double y) -> std::optional<img::Rgb> {
+      hits[k] = locate(pair, grids, {x, y});
+      return std::nullopt;
+    });
+  }
+  for (const FieldMap& m : maps) {
+    if (!m.field) throw std::invalid_argument("field map '" + m.path + "' has no field");
+    const CellField& field = *m.field;
+    const double scale = m.scale;
+    double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
+    for (std::size_t g = 0; g < grids.size(); ++g)
+      for (int c = 0; c < grids[g]->grid.cells(); ++c)
+        if (std::isfinite(field.per_gear[g][c])) {
+          vmin = std::min(vmin, field.per_gear[g][c] * scale);
+          vmax = std::max(vmax, field.per_gear[g][c] * scale);
+        }
+    if (!(vmax > vmin)) { vmax = vmin + 1; }
+    img::Canvas cv(kMapWidthPx, kMapHeightPx);
+    setup_view(cv, pair, d, kMapRightMarginPx);
+    cv.fill_by_index([&](std::size_t k, double, double) -> std::optional<img::Rgb> {
+      const Hit h = hits[k];
+      if (h.gear < 0) return std::nullopt;
+      const std::size_t gi = h.gear == grids[0]->gear ? 0 : 1;
+      const double v = field.per_gear[gi][h.cell] * scale;
+      if (grids[gi]->cell_patch[h.cell] != GapGrid::kFilm) {
+        // Patch cells (tooth spaces, grooves): their value, washed out, if the
+        // field has one there; grey otherwise.
+        if (!std::isfinite(v) || v < vmin || v > vmax) return img::Rgb{205, 205, 205};
+        const img::Rgb c = img::colormap((v - vmin) / (vmax - vmin));
+        auto wash = [](std::uint8_t ch) { return static_cast<std::uint8_t>((ch + 2 * 235) / 3); };
+        return img::Rgb{wash(c.r), wash(c.g), wash(c.b)};
       }
-  if (!(vmax > vmin)) { vmax = vmin + 1; }
-  img::Canvas cv(1400, 900);
-  setup_view(cv, pair, d, 260);
-  cv.fill_by([&](double x, double y) -> std::optional<img::Rgb> {
-    const Hit h = locate(pair, grids, {x, y});
-    if (h.gear < 0) return std::nullopt;
-    const std::size_t gi = h.gear == grids[0]->gear ? 0 : 1;
-    const double v = field.per_gear[gi][h.cell] * scale;
-    if (grids[gi]->cell_patch[h.cell] != GapGrid::kFilm) {
-      // Patch cells (tooth spaces, grooves): their value, washed out, if the
-      // field has one there; grey otherwise.
-      if (!std::isfinite(v) || v < vmin || v > vmax) return img::Rgb{205, 205, 205};
-      const img::Rgb c = img::colormap((v - vmin) / (vmax - vmin));
-      auto wash = [](std::uint8_t ch) { return static_cast<std::uint8_t>((ch + 2 * 235) / 3); };
-      return img::Rgb{wash(c.r), wash(c.g), wash(c.b)};
-    }
-    return img::colormap((v - vmin) / (vmax - vmin));
-  });
-  draw_overlays(cv, d, pair, true);
-  char t[300];
-  std::snprintf(t, sizeof t, "%s  -  %s at %.2f deg", d.name.c_str(), title.c_str(), grids[0]->phi_rad * 180 / kPi);
-  cv.text_px(12, 10, t, {0, 0, 0}, 2);
-  cv.colorbar_px(cv.width() - 220, 80, cv.width() - 185, cv.height() - 80, vmin, vmax, unit);
-  cv.text_px(cv.width() - 240, cv.height() - 50, "washed colours: patch cells", {80, 80, 80}, 1);
-  write_or_throw(cv, path);
+      return img::colormap((v - vmin) / (vmax - vmin));
+    });
+    draw_overlays(cv, d, pair, true);
+    char t[300];
+    std::snprintf(t, sizeof t, "%s  -  %s at %.2f deg", d.name.c_str(), m.title.c_str(), grids[0]->phi_rad * 180 / kPi);
+    cv.text_px(12, 10, t, {0, 0, 0}, 2);
+    cv.colorbar_px(cv.width() - 220, 80, cv.width() - 185, cv.height() - 80, vmin, vmax, m.unit);
+    cv.text_px(cv.width() - 240, cv.height() - 50, "washed colours: patch cells", {80, 80, 80}, 1);
+    write_or_throw(cv, m.path);
+  }
 }
 
 }  // namespace egm::io
