@@ -348,7 +348,10 @@ class Marcher {
   // ehd_relaxation towards the one of the new pressures; without (the
   // implicit step, which accelerates it itself) it is left as it is. Either
   // way E.deformation_change is the max |u_new - u| and E.u_new u_new.
-  StepEval<N> eval(int step, const Vec& h, const Vec& r, bool relax_deformation = true) {
+  // Without `responses` the film's linear responses are not solved for, and
+  // E's damping and film stiffness are left zero (for a film whose loads are
+  // not balanced: the quasi-static temperatures).
+  StepEval<N> eval(int step, const Vec& h, const Vec& r, bool relax_deformation = true, bool responses = true) {
     const StepGeometry& sg = geometry(step);
     StepEval<N> E;
     E.h_min = std::numeric_limits<double>::infinity();
@@ -394,7 +397,7 @@ class Marcher {
       } else {
         turned_film_guess(step, g, &pr.initial_theta, &pr.initial_pressure_pa);
       }
-      E.film[g] = solve_film(pr, o_.film, &sg.modes[g], &sg.modes[g]);
+      E.film[g] = responses ? solve_film(pr, o_.film, &sg.modes[g], &sg.modes[g]) : solve_film(pr, o_.film);
       ++film_solves_;
       const FilmSolution& S = E.film[g];
       if (S.summary.ok() && o_.film.cavitation == CavitationModel::MassConserving) {
@@ -422,7 +425,7 @@ class Marcher {
         const Vec3 w(1.0, pl.y, pl.x);
         const double A = pr.film_area(c);
         film += (S.p_pa[c] - op_.case_pressure_pa) * AL * w;
-        for (int k = 0; k < 3; ++k) {
+        for (int k = 0; k < 3 && responses; ++k) {
           damping.col(k) += S.squeeze_response_pa[k][c] * AL * w;
           film_stiffness.col(k) += S.gap_response_pa[k][c] * AL * w;
         }
@@ -1292,7 +1295,8 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         if ((s + 1) % stride != 0) M.copy_temperature(s, std::min(nsteps - 1, (s / stride + 1) * stride - 1));
       for (int s = 0; s < nsteps; ++s) {
         if ((s + 1) % stride == 0) continue;
-        const StepEval<N> Es = M.eval(s, h, Vec::Zero());
+        // (its film alone: the energy equation needs no load derivatives)
+        const StepEval<N> Es = M.eval(s, h, Vec::Zero(), true, false);
         typename Marcher<N>::Thermals Ts;
         std::string msg;
         if (!Es.ok || !M.solve_thermal(Es, Ts, &msg)) break;  // the march reports what fails
