@@ -143,9 +143,14 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
   for (const Groove& gr : grooves) gbox.push_back(gr.polygon_m.bounds());
   // the outline's 360 edges, bucketed (the same test, a few edges a point)
   const PolygonIndex outline(d.bushing.outline_m);
-  // Label of a gear-frame point (r, t): tooth space, groove, uncovered or film.
-  auto classify = [&](double r, double t, int* groove_kind_mask) {
-    const Vec2 pb = pair.to_bushing(gear, phi, {r * std::cos(t), r * std::sin(t)});
+  // gear frame -> bushing frame (GearPair::to_bushing with its rotation's
+  // cosine and sine taken once: they were a third of this function's time)
+  const double frame = pair.frame_angle(gear, phi), cf = std::cos(frame), sf = std::sin(frame);
+  const Vec2 centre = pair.centre(gear);
+  auto to_bushing = [&](Vec2 q) { return Vec2{cf * q.x - sf * q.y, sf * q.x + cf * q.y} + centre; };
+  // Label of a gear-frame point (r, t), at pb in the bushing frame: tooth
+  // space, groove, uncovered or film.
+  auto classify_at = [&](double r, double t, Vec2 pb, int* groove_kind_mask) {
     int groove = -1;
     for (std::size_t k = 0; k < grooves.size(); ++k) {
       if (gbox[k].contains(pb) && grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
@@ -158,16 +163,19 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
     if (!outline.contains(pb)) return gg.uncovered_patch();
     return GapGrid::kFilm;
   };
+  auto classify = [&](double r, double t, int* groove_kind_mask) {
+    return classify_at(r, t, to_bushing({r * std::cos(t), r * std::sin(t)}), groove_kind_mask);
+  };
   gg.cell_patch.assign(G.cells(), GapGrid::kFilm);
   gg.centre_bushing_m.resize(G.cells());
   for (int j = 0; j < G.n_eta; ++j) {
-    const double t = G.eta_c(j);
+    const double t = G.eta_c(j), ct = std::cos(t), st = std::sin(t);  // (once a row)
     for (int i = 0; i < G.n_xi(); ++i) {
       const double r = G.xi_c(i);
       const int idx = G.index(i, j);
-      gg.centre_bushing_m[idx] = pair.to_bushing(gear, phi, {r * std::cos(t), r * std::sin(t)});
+      gg.centre_bushing_m[idx] = to_bushing({r * ct, r * st});
       int mask = 0;
-      gg.cell_patch[idx] = classify(r, t, &mask);
+      gg.cell_patch[idx] = classify_at(r, t, gg.centre_bushing_m[idx], &mask);
       if (mask) gg.space_groove_mask[g.space_index(t)] |= mask;
     }
   }
@@ -199,7 +207,7 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
       }
     }
   film_load_areas(gg, [&](double r, double t) { return classify(r, t, nullptr) == GapGrid::kFilm; },
-                  [&](Vec2 q) { return pair.to_bushing(gear, phi, q); });
+                  to_bushing);
   return gg;
 }
 
