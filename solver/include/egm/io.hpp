@@ -43,7 +43,7 @@ struct FieldMap {
 // The maps of several fields over the same grids, each as write_field_png
 // draws it. The cell under each pixel is located once for all of them (a
 // frame transformation and a polar search in each gear's grid for each of the
-// 1.1 M pixels: most of a map's time).
+// 0.94 M pixels of the plot box: most of a map's time).
 void write_field_pngs(const Design& d, const GearPair& pair, const std::vector<const GapGrid*>& grids,
                       const std::vector<FieldMap>& maps);
 
