@@ -133,7 +133,7 @@ double FilmProblem::film_area(int c) const {
 
 FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector<double>& held) {
   const StructuredGrid& G = *pr.grid;
-  const int nx = G.n_xi(), ny = G.n_eta;
+  const int nx = G.n_xi();
   FilmThicknessRange r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   auto film = [&](int c) { return c >= 0 && pr.cell_patch[c] == kFilmCell; };
   for (int c = 0; c < G.cells(); ++c) {
@@ -141,26 +141,19 @@ FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector
     const double h = pr.h_m[c];
     r.min_m = std::min(r.min_m, h);
     r.max_m = std::max(r.max_m, h);
-    const int i = c % nx, j = c / nx;
+    const int i = c % nx;
     double delta[4];  // per side: the extrapolated change to the boundary, NaN where none
     for (int side = 0; side < 4; ++side) {
       delta[side] = std::numeric_limits<double>::quiet_NaN();
       // the neighbour across `side` and across the opposite side (-1: none),
       // and the centre-to-centre distances to them
-      int nb = -1, op = -1;
+      const int nb = G.neighbour(c, side), op = G.neighbour(c, side ^ 1);
       double d_nb, d_op, d_face;  // d_face: centre to the shared face (or the domain's edge)
       if (side < 2) {
-        const int di = side == 0 ? -1 : 1;
-        if (i + di >= 0 && i + di < nx) nb = c + di;
-        if (i - di >= 0 && i - di < nx) op = c - di;
-        d_nb = nb >= 0 ? 0.5 * (G.d_xi(i) + G.d_xi(i + di)) : 0.0;
-        d_op = op >= 0 ? 0.5 * (G.d_xi(i) + G.d_xi(i - di)) : 0.0;
+        d_nb = nb >= 0 ? 0.5 * (G.d_xi(i) + G.d_xi(nb % nx)) : 0.0;
+        d_op = op >= 0 ? 0.5 * (G.d_xi(i) + G.d_xi(op % nx)) : 0.0;
         d_face = 0.5 * G.d_xi(i);
       } else {
-        const int dj = side == 2 ? -1 : 1;
-        auto at = [&](int jj) { return G.periodic_eta ? c - j * nx + ((jj % ny + ny) % ny) * nx : (jj >= 0 && jj < ny ? c + (jj - j) * nx : -1); };
-        nb = at(j + dj);
-        op = at(j - dj);
         d_nb = d_op = G.eta_spacing(i);
         d_face = 0.5 * G.eta_spacing(i);
       }
@@ -614,18 +607,10 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
                   pr.edge_xi_hi_pressure_pa.empty() ? nan : pr.edge_xi_hi_pressure_pa[j]);
     // eta- and eta+ faces
     const double L = G.eta_face_length(i), h = 0.5 * G.eta_spacing(i);
-    if (j > 0 || G.periodic_eta) {
-      const int N = j > 0 ? c - nx : c + (ny - 1) * nx;
-      add_face(c, 2, N, 0, L, h, h, -u_eta(c), -u_eta(N), nan);
-    } else {
-      add_face(c, 2, -1, pr.edge_eta_lo[i], L, h, 0, -u_eta(c), 0, nan);
-    }
-    if (j < ny - 1 || G.periodic_eta) {
-      const int N = j < ny - 1 ? c + nx : c - (ny - 1) * nx;
-      add_face(c, 3, N, 0, L, h, h, u_eta(c), u_eta(N), nan);
-    } else {
-      add_face(c, 3, -1, pr.edge_eta_hi[i], L, h, 0, u_eta(c), 0, nan);
-    }
+    if (const int N = G.neighbour(c, 2); N >= 0) add_face(c, 2, N, 0, L, h, h, -u_eta(c), -u_eta(N), nan);
+    else add_face(c, 2, -1, pr.edge_eta_lo[i], L, h, 0, -u_eta(c), 0, nan);
+    if (const int N = G.neighbour(c, 3); N >= 0) add_face(c, 3, N, 0, L, h, h, u_eta(c), u_eta(N), nan);
+    else add_face(c, 3, -1, pr.edge_eta_hi[i], L, h, 0, u_eta(c), 0, nan);
   }
   if (ny == 1 && G.periodic_eta) { *err = "a periodic direction needs at least 2 cells"; }
   return D;
@@ -1636,7 +1621,6 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       return std::isnan(p_override) ? pr.patch_pressure_pa[label] : p_override;
     };
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    const int ny = G.n_eta;
     for (int c : D.cell_of) {
       const int i = c % nx, j = c / nx;
       const double dxi = G.d_xi(i);
@@ -1645,8 +1629,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       const double phi = i < nx - 1 ? face_p(c, c + 1, 0, 0.5 * dxi, 0.5 * G.d_xi(i + 1), nan)
                                     : face_p(c, -1, pr.edge_xi_hi[j], 0, 0,
                                              pr.edge_xi_hi_pressure_pa.empty() ? nan : pr.edge_xi_hi_pressure_pa[j]);
-      const int Nlo = j > 0 ? c - nx : (G.periodic_eta ? c + (ny - 1) * nx : -1);
-      const int Nhi = j < ny - 1 ? c + nx : (G.periodic_eta ? c - (ny - 1) * nx : -1);
+      const int Nlo = G.neighbour(c, 2), Nhi = G.neighbour(c, 3);
       const double qlo = face_p(c, Nlo, Nlo < 0 ? pr.edge_eta_lo[i] : 0, 0.5, 0.5, nan);
       const double qhi = face_p(c, Nhi, Nhi < 0 ? pr.edge_eta_hi[i] : 0, 0.5, 0.5, nan);
       S.dpdxi_pa_per_m[c] = (phi - plo) / dxi;

@@ -59,7 +59,7 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
   const FilmProblem& pr = *tp.film;
   const FilmSolution& S = *tp.solution;
   const StructuredGrid& G = *pr.grid;
-  const int n = G.cells(), nx = G.n_xi(), ny = G.n_eta;
+  const int n = G.cells(), nx = G.n_xi();
   if (S.face_mass_flow_kg_per_s.size() != 4 * static_cast<std::size_t>(n) || S.mu_pa_s.size() != static_cast<std::size_t>(n) ||
       S.poiseuille_dissipation_w.size() != static_cast<std::size_t>(n)) {
     T.message = "film solution has no face fluxes (solve failed?)";
@@ -93,14 +93,10 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
 
   // Neighbour across side s of cell c (-1: domain edge) and the edge's label.
   auto neighbour = [&](int c, int s, int* edge_label) {
-    const int i = c % nx, j = c / nx;
-    *edge_label = kWallCell;
-    switch (s) {
-      case 0: if (i > 0) return c - 1; *edge_label = pr.edge_xi_lo[j]; return -1;
-      case 1: if (i < nx - 1) return c + 1; *edge_label = pr.edge_xi_hi[j]; return -1;
-      case 2: if (j > 0) return c - nx; if (G.periodic_eta) return c + (ny - 1) * nx; *edge_label = pr.edge_eta_lo[i]; return -1;
-      default: if (j < ny - 1) return c + nx; if (G.periodic_eta) return c - (ny - 1) * nx; *edge_label = pr.edge_eta_hi[i]; return -1;
-    }
+    const int nb = G.neighbour(c, s), i = c % nx, j = c / nx;
+    *edge_label = nb >= 0 ? kWallCell
+                  : s == 0 ? pr.edge_xi_lo[j] : s == 1 ? pr.edge_xi_hi[j] : s == 2 ? pr.edge_eta_lo[i] : pr.edge_eta_hi[i];
+    return nb;
   };
 
   std::vector<Eigen::Triplet<double>> trip;

@@ -26,6 +26,17 @@ struct StructuredGrid {
   int n_xi() const { return static_cast<int>(xi_faces.size()) - 1; }
   int cells() const { return n_xi() * n_eta; }
   int index(int i, int j) const { return j * n_xi() + i; }
+  // The cell across `side` of cell c (0 xi-, 1 xi+, 2 eta-, 3 eta+), across
+  // the periodic seam if eta is periodic; -1 at the domain's edge.
+  int neighbour(int c, int side) const {
+    const int nx = n_xi(), i = c % nx, j = c / nx;
+    switch (side) {
+      case 0: return i > 0 ? c - 1 : -1;
+      case 1: return i < nx - 1 ? c + 1 : -1;
+      case 2: return j > 0 ? c - nx : periodic_eta ? c + (n_eta - 1) * nx : -1;
+      default: return j < n_eta - 1 ? c + nx : periodic_eta ? c - (n_eta - 1) * nx : -1;
+    }
+  }
   double d_eta() const { return (eta1 - eta0) / n_eta; }
   double xi_c(int i) const { return 0.5 * (xi_faces[i] + xi_faces[i + 1]); }
   double d_xi(int i) const { return xi_faces[i + 1] - xi_faces[i]; }
