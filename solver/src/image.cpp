@@ -354,12 +354,7 @@ std::array<double, 2> Canvas::to_world(double px, double py) const {
 
 void Canvas::fill_by(const std::function<std::optional<Rgb>(double x, double y)>& f) {
   if (!f) return;
-  for (int j = box_t_; j <= box_b_; ++j)
-    for (int i = box_l_; i <= box_r_; ++i) {
-      const auto p = to_world(i, j);
-      if (const auto c = f(p[0], p[1]))
-        px_[static_cast<std::size_t>(j) * static_cast<std::size_t>(w_) + i] = *c;
-    }
+  fill_by_index([&](std::size_t, double x, double y) { return f(x, y); });
 }
 
 void Canvas::fill_by_index(const std::function<std::optional<Rgb>(std::size_t k, double x, double y)>& f) {
