@@ -160,7 +160,12 @@ TEST_F(ImageTest, FillByIndexNumbersThePlotBoxRowByRow) {
   });
   EXPECT_TRUE(in_order);
   ASSERT_EQ(seen_index.size(), cv.plot_box_pixels());
-  EXPECT_EQ(seen_index, seen);
+  // index k is the box's pixel (5 + k % 50, 3 + k / 50), at that pixel's world point, in both fills
+  std::vector<std::array<double, 2>> expected;
+  for (std::size_t k = 0; k < cv.plot_box_pixels(); ++k)
+    expected.push_back(cv.to_world(5.0 + static_cast<double>(k % 50), 3.0 + static_cast<double>(k / 50)));
+  EXPECT_EQ(seen_index, expected);
+  EXPECT_EQ(seen, expected);
   std::string err;
   ASSERT_TRUE(cv.write_png(file("index.png"), &err)) << err;
   Decoded d;
