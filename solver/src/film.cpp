@@ -739,6 +739,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   std::vector<int> need_list;
   Eigen::VectorXd work;
   std::vector<char> touched;     // rows of work the forward substitution has reached
+  std::vector<int> touched_list; // (those rows)
   constexpr int kCwBlock = 16;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> slu;
   using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
@@ -992,11 +993,12 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
             for (int k0 = 0; k0 < ncols; k0 += kCwBlock) {
               const int nb = std::min(kCwBlock, ncols - k0);
               int j0 = nu;
+              touched_list.clear();
               for (int k = 0; k < nb; ++k)
                 for (SpMat::InnerIterator itb(JFC, k0 + k); itb; ++itb) {
                   const int j = pinv[itb.row()];
                   w[static_cast<std::size_t>(j) * kCwBlock + k] = itb.value();
-                  touched[j] = 1;
+                  if (!touched[j]) { touched[j] = 1; touched_list.push_back(j); }
                   j0 = std::min(j0, j);
                 }
               for (int j = j0; j < nu; ++j) {  // L Z = P B
@@ -1006,7 +1008,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
                   double* zi = w + static_cast<std::size_t>(Li[q]) * kCwBlock;
                   const double l = Lx[q];
                   for (int k = 0; k < kCwBlock; ++k) zi[k] -= l * zj[k];
-                  touched[Li[q]] = 1;
+                  if (!touched[Li[q]]) { touched[Li[q]] = 1; touched_list.push_back(Li[q]); }
                 }
               }
               for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' W = D^-1 Z, needed rows
@@ -1026,9 +1028,13 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
                 const double* wr = w + static_cast<std::size_t>(pinv[t.col()]) * kCwBlock;
                 for (int k = 0; k < nb; ++k) CW(t.row(), k0 + k) += t.value() * wr[k];
               }
-              const int from = std::min(j0, need_list.empty() ? nu : need_list.front());
-              std::fill(w + static_cast<std::size_t>(from) * kCwBlock, w + static_cast<std::size_t>(nu) * kCwBlock, 0.0);
-              std::fill(touched.begin() + from, touched.end(), 0);
+              // clear the rows written: the forward substitution's reach and
+              // the backward one's needed rows (a small part of work)
+              for (int j : touched_list) {
+                std::fill_n(w + static_cast<std::size_t>(j) * kCwBlock, kCwBlock, 0.0);
+                touched[j] = 0;
+              }
+              for (int j : need_list) std::fill_n(w + static_cast<std::size_t>(j) * kCwBlock, kCwBlock, 0.0);
             }
           } else {
             Eigen::MatrixXd W = chol.solve(Eigen::MatrixXd(JFC));
