@@ -636,7 +636,8 @@ std::uint64_t pattern_key(const Discretization& D) {
 struct JfoResult { bool converged = false; int iterations = 0, row_updates = 0; std::string message; };
 
 // b -> x with x = J^-1 b for a kept Jacobian J; false on failure (err says why)
-using LinearSolve = std::function<bool(const Eigen::VectorXd& b, Eigen::VectorXd& x, std::string* err)>;
+// X = J^-1 B, for the columns of B together
+using LinearSolve = std::function<bool(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* err)>;
 
 // with_jacobian (may be null): called once on convergence, after x and theta
 // hold the solution, with the solve of the final Newton system's Jacobian
@@ -773,35 +774,39 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const int* perm = static_cast<const int*>(F->Perm);
     for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
   };
-  // J out = b with the kept factorisations of the current cavity set
-  auto kept_solve = [&](const Eigen::VectorXd& b, Eigen::VectorXd& out) {
+  // J out = b with the kept factorisations of the current cavity set (b a
+  // vector, or a matrix of right-hand sides solved together)
+  auto kept_solve = [&](const auto& b_in, auto& out) {
+    using Mat = std::decay_t<decltype(out)>;
+    const Mat& b = b_in;  // (an expression evaluated once)
+    const Eigen::Index m = b.cols();
     if (kept == Kept::Lu) { out = lu.solve(b); return; }
-    Eigen::VectorXd rF = b;
-    for (int u : cav_cells) rF[u] = 0;
-    const Eigen::VectorXd y = chol.solve(rF);
+    Mat rF = b;
+    for (int u : cav_cells) rF.row(u).setZero();
+    const Mat y = chol.solve(rF);
     if (kept == Kept::Full) { out = y; return; }
-    Eigen::VectorXd rc(nc);
-    for (int k = 0; k < nc; ++k) rc[k] = b[cav_cells[k]];
+    Mat rc(nc, m);
+    for (int k = 0; k < nc; ++k) rc.row(k) = b.row(cav_cells[k]);
     rc -= JCF * y;
-    Eigen::VectorXd dC;
+    Mat dC;
     if (cc_upwind) {
       cc_solve(rc);
-      Eigen::VectorXd ez(K.size());
-      for (std::size_t k = 0; k < K.size(); ++k) ez[k] = rc[cidx[K[k]]];
+      Mat ez(static_cast<Eigen::Index>(K.size()), m);
+      for (std::size_t k = 0; k < K.size(); ++k) ez.row(static_cast<Eigen::Index>(k)) = rc.row(cidx[K[k]]);
       dC = rc;
       if (!K.empty()) dC += wood_G * wood_lu.solve(ez);
     } else {
       dC = slu.solve(rc);
     }
     if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
-      Eigen::VectorXd dK(K.size());
-      for (std::size_t k = 0; k < K.size(); ++k) dK[k] = dC[cidx[K[k]]];
+      Mat dK(static_cast<Eigen::Index>(K.size()), m);
+      for (std::size_t k = 0; k < K.size(); ++k) dK.row(static_cast<Eigen::Index>(k)) = dC.row(cidx[K[k]]);
       rF -= JFC * dK;
       out = chol.solve(rF);
     } else {
       out = y;
     }
-    for (int k = 0; k < nc; ++k) out[cav_cells[k]] = dC[k];
+    for (int k = 0; k < nc; ++k) out.row(cav_cells[k]) = dC.row(k);
   };
   int crawl = 0;              // consecutive steps that only turned cavity cells full
   std::vector<int> upwind;    // built when first needed
@@ -1138,7 +1143,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     res.message = "JFO: negative film fraction " + std::to_string(tmin) + " (starved film?)";
   }
   if (res.converged && with_jacobian) {
-    (*with_jacobian)([&](const Eigen::VectorXd& b, Eigen::VectorXd& out, std::string*) {
+    (*with_jacobian)([&](const Eigen::MatrixXd& b, Eigen::MatrixXd& out, std::string*) {
       kept_solve(b, out);
       return out.allFinite();
     });
@@ -1426,48 +1431,31 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
     responses_done = true;
     S.squeeze_response_pa.clear();
     S.gap_response_pa.clear();
-    std::vector<double> mu_over_rho(nu);  // dp/dPsi per unknown
-    for (int u = 0; u < nu; ++u) mu_over_rho[u] = 1.0 / table.slope_at(table.p(x[u]));
-  if (modes) {  // linear responses to the squeeze modes, same factorisation
-    Eigen::VectorXd bm(nu), xm;
-    for (const auto& mode : *modes) {
-      if (mode.size() != static_cast<std::size_t>(G.cells())) {
+    const std::size_t n_sq = modes ? modes->size() : 0, n_gap = gap_modes ? gap_modes->size() : 0;
+    for (std::size_t k = 0; k < n_sq + n_gap; ++k)
+      if ((k < n_sq ? (*modes)[k] : (*gap_modes)[k - n_sq]).size() != static_cast<std::size_t>(G.cells())) {
         sum.status = SolveStatus::InvalidInput;
         responses_failed = true;
-        sum.message = "squeeze mode has the wrong size";
+        sum.message = k < n_sq ? "squeeze mode has the wrong size" : "gap mode has the wrong size";
         return;
       }
+    if (n_sq + n_gap == 0) return;
+    // All right-hand sides first, then one solve of them together (the
+    // factors are read once per block of columns, not once per column).
+    Eigen::MatrixXd B(nu, static_cast<Eigen::Index>(n_sq + n_gap)), X;
+    // squeeze modes: the squeeze term's change
+    for (std::size_t k = 0; k < n_sq; ++k) {
+      const auto& mode = (*modes)[k];
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
-        bm[u] = -rho[c] * D.coef[c].phic * mode[c] * pr.film_area(c) * theta[c];
+        B(u, k) = -rho[c] * D.coef[c].phic * mode[c] * pr.film_area(c) * theta[c];
       }
-      xm.resize(0);
-      if (!solve(bm, xm, &err)) {
-        sum.status = SolveStatus::LinearSolverFailed;
-        responses_failed = true;
-        sum.message = err;
-        return;
-      }
-      std::vector<double> dp(G.cells(), 0.0);
-      for (int u = 0; u < nu; ++u) {
-        const int c = D.cell_of[u];
-        if (theta[c] < 1 - 1e-12) continue;  // cavity: p held at p_cav
-        dp[c] = xm[u] * mu_over_rho[u];
-      }
-      S.squeeze_response_pa.push_back(std::move(dp));
     }
-  }
-  if (gap_modes) {
-    // d(residual)/dh . mode, from the face and cell coefficient derivatives;
-    // then A dPsi = -that (the same factorisation) and dp = (mu/rho) dPsi.
-    Eigen::VectorXd r(nu), xm;
-    for (const auto& mode : *gap_modes) {
-      if (mode.size() != static_cast<std::size_t>(G.cells())) {
-        sum.status = SolveStatus::InvalidInput;
-        responses_failed = true;
-        sum.message = "gap mode has the wrong size";
-        return;
-      }
+    // gap modes: d(residual)/dh . mode, from the face and cell coefficient
+    // derivatives; A dPsi = -that
+    Eigen::VectorXd r(nu);
+    for (std::size_t k = 0; k < n_gap; ++k) {
+      const auto& mode = (*gap_modes)[k];
       r.setZero();
       for (const InteriorFace& f : D.inner) {
         const CellCoef &P = D.coef[f.P], &N = D.coef[f.N];
@@ -1495,23 +1483,25 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
         const double dh = pr.dhdt_m_per_s.empty() ? 0.0 : pr.dhdt_m_per_s[c];
         r[u] += rho[c] * D.coef[c].dphic * mode[c] * dh * pr.film_area(c) * theta[c];
       }
-      const Eigen::VectorXd rhs = -r;
-      xm.resize(0);
-      if (!solve(rhs, xm, &err)) {
-        sum.status = SolveStatus::LinearSolverFailed;
-        responses_failed = true;
-        sum.message = err;
-        return;
-      }
+      B.col(static_cast<Eigen::Index>(n_sq + k)) = -r;
+    }
+    if (!solve(B, X, &err)) {
+      sum.status = SolveStatus::LinearSolverFailed;
+      responses_failed = true;
+      sum.message = err;
+      return;
+    }
+    std::vector<double> mu_over_rho(nu);  // dp/dPsi per unknown
+    for (int u = 0; u < nu; ++u) mu_over_rho[u] = 1.0 / table.slope_at(table.p(x[u]));
+    for (std::size_t k = 0; k < n_sq + n_gap; ++k) {
       std::vector<double> dp(G.cells(), 0.0);
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
-        if (theta[c] < 1 - 1e-12) continue;
-        dp[c] = xm[u] * mu_over_rho[u];
+        if (theta[c] < 1 - 1e-12) continue;  // cavity: p held at p_cav
+        dp[c] = X(u, static_cast<Eigen::Index>(k)) * mu_over_rho[u];
       }
-      S.gap_response_pa.push_back(std::move(dp));
+      (k < n_sq ? S.squeeze_response_pa : S.gap_response_pa).push_back(std::move(dp));
     }
-  }
   };
   if (converged && o.cavitation == CavitationModel::MassConserving) {
     const std::function<void(const LinearSolve&)> hook = responses;
@@ -1546,8 +1536,16 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
     for (int u = 0; u < nu; ++u) S.p_pa[D.cell_of[u]] = table.p(x[u]);
   }
   if ((modes || gap_modes) && converged && !responses_done)
-    responses([&](const Eigen::VectorXd& rhs_b, Eigen::VectorXd& out, std::string* e) {
-      return factor(e) && solver->solve(rhs_b, out, &sum.linear_iterations, e);
+    responses([&](const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* e) {
+      if (!factor(e)) return false;
+      X.resize(B.rows(), B.cols());
+      Eigen::VectorXd xc;
+      for (Eigen::Index j = 0; j < B.cols(); ++j) {
+        xc.resize(0);  // (no initial guess for an iterative solver)
+        if (!solver->solve(B.col(j), xc, &sum.linear_iterations, e)) return false;
+        X.col(j) = xc;
+      }
+      return true;
     });
   if (responses_failed) return S;
   sum.solve_time_in_seconds = seconds_since(ts);
