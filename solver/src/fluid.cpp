@@ -81,13 +81,17 @@ double gauge_pressure(double p_abs_pa) {
 }
 bool is_clipped(double p_abs_pa) { return p_abs_pa - kAtmosphere_Pa <= -kAtmosphere_Pa; }
 
-void check_state(double p_abs_pa, double T_K, const char* what) {
-  if (!std::isfinite(p_abs_pa) || !std::isfinite(T_K) || !(T_K > 0.0)) {
-    std::ostringstream msg;
-    msg << "egm::Fluid::" << what << ": invalid state p = " << p_abs_pa
-        << " Pa, T = " << T_K << " K (need finite p and T > 0 K)";
-    throw std::invalid_argument(msg.str());
-  }
+[[noreturn]] __attribute__((noinline, cold)) void throw_invalid_state(double p_abs_pa, double T_K, const char* what) {
+  std::ostringstream msg;
+  msg << "egm::Fluid::" << what << ": invalid state p = " << p_abs_pa
+      << " Pa, T = " << T_K << " K (need finite p and T > 0 K)";
+  throw std::invalid_argument(msg.str());
+}
+// (inline: the laws are called per cell and Newton iteration; the message
+// is built out of line)
+inline void check_state(double p_abs_pa, double T_K, const char* what) {
+  if (!std::isfinite(p_abs_pa) || !std::isfinite(T_K) || !(T_K > 0.0)) [[unlikely]]
+    throw_invalid_state(p_abs_pa, T_K, what);
 }
 
 // Walther/ASTM D341 kinematic viscosity in m^2/s; `offset_cSt` is 0.7 for the
