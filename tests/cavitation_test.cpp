@@ -836,73 +836,114 @@ TEST(CavitationPad2D, IsoVG46BoundsComplementarityMassBalance) {
   check_pad({"ISO VG46", oil, 0.5e-6, 0.01});
 }
 
+// Case 1A's tilted gap (0.8/6/3 um) at 120 bar, 300 rpm with a constant fluid,
+// its two modes (uniform, in proportion to the gap) and the film force.
+struct ResponseCase {
+  egm::Design d;
+  FilmProblem base;
+  egm::OperatingCondition op;
+  std::vector<std::vector<double>> modes;
+  double force(const FilmSolution& S, const std::vector<double>* dp) const {
+    double f = 0;
+    for (int c = 0; c < base.grid->cells(); ++c)
+      if (base.cell_patch[c] == egm::kFilmCell) f += (dp ? (*dp)[c] : S.p_pa[c] - op.case_pressure_pa) * base.film_area(c);
+    return f;
+  }
+};
+const ResponseCase& response_case() {
+  static const ResponseCase rc = [] {
+    ResponseCase r;
+    r.d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1a.toml");
+    const egm::GearPair pair(r.d.gears);
+    static const egm::GapGrid gg = egm::build_gap_grid(r.d, pair, 0, 0.0, egm::GridOptions{});
+    r.op.outlet_pressure_pa = egm::kAtmosphere_Pa + 120e5;
+    r.op.speed_rad_per_s = 300 * egm::kPi / 30;
+    egm::BushingState s;
+    s.h0_m = 0.8e-6; s.h1_m = 6e-6; s.h2_m = 3e-6;
+    const auto bp = egm::boundary_pressures(r.d, pair, gg, r.op);
+    r.base = egm::make_gap_film_problem(r.d, pair, gg, bp, s, r.op);
+    // a constant density: the responses linearise at the solution's density
+    // (the density iteration's lag; with the compressible oil they miss
+    // d rho / dp, 16 % of this gap's stiffness with JFO, 26 % without)
+    r.base.fluid = Fluid::constant(850, r.base.fluid.viscosity_pa_s(egm::kAtmosphere_Pa, r.base.temperature_k));
+    const int n = r.base.grid->cells();
+    double hbar = 0;
+    int nf = 0;
+    for (int c = 0; c < n; ++c)
+      if (r.base.cell_patch[c] == egm::kFilmCell) { hbar += r.base.h_m[c]; ++nf; }
+    hbar /= nf;
+    std::vector<double> prop(n);
+    for (int c = 0; c < n; ++c) prop[c] = r.base.h_m[c] / hbar;
+    r.modes = {std::vector<double>(n, 1.0), prop};
+    return r;
+  }();
+  return rc;
+}
+// The responses of S against central finite differences of the solution
+// (the film force's change per unit of each gap mode, d h = mode * dh, and
+// of each squeeze mode, d(dh/dt) = mode * v), within rel_tol.
+void expect_responses_match_differences(const FilmSolution& S, const FilmOptions& o, double rel_tol) {
+  const ResponseCase& rc = response_case();
+  const int n = rc.base.grid->cells();
+  ASSERT_EQ(S.gap_response_pa.size(), rc.modes.size());
+  ASSERT_EQ(S.squeeze_response_pa.size(), rc.modes.size());
+  const double dh = 2e-10, dv = 1e-6;  // m, m/s (this fixed state has no squeeze of its own)
+  for (std::size_t k = 0; k < rc.modes.size(); ++k) {
+    FilmProblem up = rc.base, dn = rc.base;
+    for (int c = 0; c < n; ++c) { up.h_m[c] += dh * rc.modes[k][c]; dn.h_m[c] -= dh * rc.modes[k][c]; }
+    const FilmSolution Su = egm::solve_film(up, o), Sd = egm::solve_film(dn, o);
+    ASSERT_TRUE(Su.summary.ok() && Sd.summary.ok());
+    const double fd = (rc.force(Su, nullptr) - rc.force(Sd, nullptr)) / (2 * dh);
+    const double lin = rc.force(S, &S.gap_response_pa[k]);
+    EXPECT_NEAR(lin, fd, rel_tol * std::abs(fd)) << "gap mode " << k;
+    up = rc.base; dn = rc.base;
+    for (int c = 0; c < n; ++c) { up.dhdt_m_per_s[c] += dv * rc.modes[k][c]; dn.dhdt_m_per_s[c] -= dv * rc.modes[k][c]; }
+    const FilmSolution Qu = egm::solve_film(up, o), Qd = egm::solve_film(dn, o);
+    ASSERT_TRUE(Qu.summary.ok() && Qd.summary.ok()) << Qu.summary.BriefReport() << " / " << Qd.summary.BriefReport();
+    const double fdq = (rc.force(Qu, nullptr) - rc.force(Qd, nullptr)) / (2 * dv);
+    const double linq = rc.force(S, &S.squeeze_response_pa[k]);
+    EXPECT_NEAR(linq, fdq, rel_tol * std::abs(fdq)) << "squeeze mode " << k;
+  }
+}
+
 // The linear responses of a cavitating film (the implicit march step's
 // Jacobian and the period map's monodromy are built from them) against
 // central finite differences of the JFO solution itself: the film force's
 // change per unit of a gap mode (d h = mode * dh) and per unit of a squeeze
 // mode (d(dh/dt) = mode * v). Case 1A's gap at 120 bar, 300 rpm, tilted
-// 0.8/6/3 um (issue 4's benchmark gap; ~370 cavity cells with the constant fluid below). The responses
+// 0.8/6/3 um (issue 4's benchmark gap; ~370 cavity cells with the constant fluid). The responses
 // must be those of the complementarity problem at the solution's cavity set
 // (dp = 0 in the cavity, theta takes the change): the full-film system's,
 // which the responses were computed with before, lets the cavity cells'
 // pressures move.
 TEST(CavitationResponses, JfoResponsesMatchFiniteDifferencesOfTheSolution) {
-  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1a.toml");
-  const egm::GearPair pair(d.gears);
-  const egm::GapGrid gg = egm::build_gap_grid(d, pair, 0, 0.0, egm::GridOptions{});
-  egm::OperatingCondition op;
-  op.outlet_pressure_pa = egm::kAtmosphere_Pa + 120e5;
-  op.speed_rad_per_s = 300 * egm::kPi / 30;
-  egm::BushingState s;
-  s.h0_m = 0.8e-6; s.h1_m = 6e-6; s.h2_m = 3e-6;
-  const auto bp = egm::boundary_pressures(d, pair, gg, op);
-  FilmProblem base = egm::make_gap_film_problem(d, pair, gg, bp, s, op);
-  // a constant density: the responses linearise at the solution's density
-  // (the density iteration's lag; with the compressible oil they miss
-  // d rho / dp, 16 % of this gap's stiffness with JFO, 26 % without)
-  base.fluid = Fluid::constant(850, base.fluid.viscosity_pa_s(egm::kAtmosphere_Pa, base.temperature_k));
+  const ResponseCase& rc = response_case();
   FilmOptions o;
   o.cavitation = CavitationModel::MassConserving;
   o.newton_tolerance = 1e-12;
-  const int n = base.grid->cells();
-  // modes: a uniform gap change and one in proportion to the gap (a tilt-like field)
-  double hbar = 0;
-  int nf = 0;
-  for (int c = 0; c < n; ++c)
-    if (base.cell_patch[c] == egm::kFilmCell) { hbar += base.h_m[c]; ++nf; }
-  hbar /= nf;
-  const std::vector<std::vector<double>> modes = {std::vector<double>(n, 1.0), [&] {
-    std::vector<double> m(n);
-    for (int c = 0; c < n; ++c) m[c] = base.h_m[c] / hbar;
-    return m;
-  }()};
-  auto force = [&](const FilmSolution& S, const std::vector<double>* dp) {
-    double f = 0;
-    for (int c = 0; c < n; ++c)
-      if (base.cell_patch[c] == egm::kFilmCell) f += (dp ? (*dp)[c] : S.p_pa[c] - op.case_pressure_pa) * base.film_area(c);
-    return f;
-  };
-  const FilmSolution S = egm::solve_film(base, o, &modes, &modes);
+  const FilmSolution S = egm::solve_film(rc.base, o, &rc.modes, &rc.modes);
   ASSERT_TRUE(S.summary.ok()) << S.summary.BriefReport();
   ASSERT_GT(S.summary.cavitated_cells, 100);
-  ASSERT_EQ(S.gap_response_pa.size(), 2u);
-  ASSERT_EQ(S.squeeze_response_pa.size(), 2u);
-  const double dh = 2e-10, dv = 1e-6;  // m, m/s (this fixed state has no squeeze of its own)
-  for (std::size_t k = 0; k < modes.size(); ++k) {
-    FilmProblem up = base, dn = base;
-    for (int c = 0; c < n; ++c) { up.h_m[c] += dh * modes[k][c]; dn.h_m[c] -= dh * modes[k][c]; }
-    const FilmSolution Su = egm::solve_film(up, o), Sd = egm::solve_film(dn, o);
-    ASSERT_TRUE(Su.summary.ok() && Sd.summary.ok());
-    const double fd = (force(Su, nullptr) - force(Sd, nullptr)) / (2 * dh);
-    const double lin = force(S, &S.gap_response_pa[k]);
-    EXPECT_NEAR(lin, fd, 0.02 * std::abs(fd)) << "gap mode " << k;
-    up = base; dn = base;
-    for (int c = 0; c < n; ++c) { up.dhdt_m_per_s[c] += dv * modes[k][c]; dn.dhdt_m_per_s[c] -= dv * modes[k][c]; }
-    const FilmSolution Qu = egm::solve_film(up, o), Qd = egm::solve_film(dn, o);
-    ASSERT_TRUE(Qu.summary.ok() && Qd.summary.ok()) << Qu.summary.BriefReport() << " / " << Qd.summary.BriefReport();
-    const double fdq = (force(Qu, nullptr) - force(Qd, nullptr)) / (2 * dv);
-    const double linq = force(S, &S.squeeze_response_pa[k]);
-    EXPECT_NEAR(linq, fdq, 0.02 * std::abs(fdq)) << "squeeze mode " << k;
+  expect_responses_match_differences(S, o, 0.02);
+}
+
+// The same without a cavitation model (the full-film system's responses, all
+// right-hand sides solved together), with each linear solver: CHOLMOD,
+// UMFPACK and CG (one column at a time). The problem is linear in dh/dt and
+// smooth in h, so the differences match far closer than with JFO's cavity
+// set.
+TEST(CavitationResponses, FullFilmResponsesMatchFiniteDifferencesWithEachLinearSolver) {
+  const ResponseCase& rc = response_case();
+  for (const egm::LinearSolverKind k :
+       {egm::LinearSolverKind::Cholmod, egm::LinearSolverKind::Umfpack, egm::LinearSolverKind::ConjugateGradient}) {
+    SCOPED_TRACE(static_cast<int>(k));
+    FilmOptions o;
+    o.cavitation = CavitationModel::None;
+    o.linear_solver = k;
+    o.cg_relative_tolerance = 1e-12;
+    const FilmSolution S = egm::solve_film(rc.base, o, &rc.modes, &rc.modes);
+    ASSERT_TRUE(S.summary.ok()) << S.summary.BriefReport();
+    expect_responses_match_differences(S, o, 1e-4);
   }
 }
 
