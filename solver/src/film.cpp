@@ -487,6 +487,7 @@ struct Discretization {
   std::vector<InteriorFace> inner;
   std::vector<BoundaryFace> bnd;
   std::vector<double> squeeze;       // per unknown: phi_c dh/dt A (m^3/s), times rho gives mass rate
+  std::vector<double> area;          // per unknown: the cell's film area (FilmProblem::film_area, m^2)
 };
 
 Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::string* err) {
@@ -566,10 +567,12 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   auto u_eta = [&](int c) { return pr.u_eta_m_per_s.empty() ? 0.0 : pr.u_eta_m_per_s[c]; };
   const int nx = G.n_xi(), ny = G.n_eta;
   D.squeeze.assign(D.cell_of.size(), 0.0);
+  D.area.resize(D.cell_of.size());
   for (std::size_t u = 0; u < D.cell_of.size(); ++u) {
     const int c = D.cell_of[u];
     const double dh = pr.dhdt_m_per_s.empty() ? 0.0 : pr.dhdt_m_per_s[c];
-    D.squeeze[u] = D.coef[c].phic * dh * pr.film_area(c);
+    D.area[u] = pr.film_area(c);
+    D.squeeze[u] = D.coef[c].phic * dh * D.area[u];
   }
   // Face between film cell P and a neighbour across a face of length L, with
   // centre-to-face distances dP, dN, normal velocity (out of P) un.
@@ -1448,7 +1451,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       const auto& mode = (*modes)[k];
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
-        B(u, k) = -rho[c] * D.coef[c].phic * mode[c] * pr.film_area(c) * theta[c];
+        B(u, k) = -rho[c] * D.coef[c].phic * mode[c] * D.area[u] * theta[c];
       }
     }
     // gap modes: d(residual)/dh . mode, from the face and cell coefficient
@@ -1481,7 +1484,7 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
       for (int u = 0; u < nu; ++u) {
         const int c = D.cell_of[u];
         const double dh = pr.dhdt_m_per_s.empty() ? 0.0 : pr.dhdt_m_per_s[c];
-        r[u] += rho[c] * D.coef[c].dphic * mode[c] * dh * pr.film_area(c) * theta[c];
+        r[u] += rho[c] * D.coef[c].dphic * mode[c] * dh * D.area[u] * theta[c];
       }
       B.col(static_cast<Eigen::Index>(n_sq + k)) = -r;
     }
@@ -1608,11 +1611,22 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   // Properties and pressure gradient per film cell.
   S.rho_kg_per_m3.assign(G.cells(), 0.0);
   S.mu_pa_s.assign(G.cells(), 0.0);
-  for (int c = 0; c < G.cells(); ++c) {
-    const double p = std::max(S.p_pa[c], 0.0);
-    const double Tc = pr.cell_temperature_k(c);
-    S.rho_kg_per_m3[c] = pr.fluid.density_kg_per_m3(p, Tc);
-    S.mu_pa_s[c] = pr.fluid.viscosity_pa_s(p, Tc);
+  {
+    // (a patch's cells share its pressure and temperature: the laws are
+    // evaluated once per run of cells in the same state)
+    double last_p = std::numeric_limits<double>::quiet_NaN(), last_T = last_p, rho_c = 0, mu_c = 0;
+    for (int c = 0; c < G.cells(); ++c) {
+      const double p = std::max(S.p_pa[c], 0.0);
+      const double Tc = pr.cell_temperature_k(c);
+      if (!(p == last_p && Tc == last_T)) {
+        rho_c = pr.fluid.density_kg_per_m3(p, Tc);
+        mu_c = pr.fluid.viscosity_pa_s(p, Tc);
+        last_p = p;
+        last_T = Tc;
+      }
+      S.rho_kg_per_m3[c] = rho_c;
+      S.mu_pa_s[c] = mu_c;
+    }
   }
   S.dpdxi_pa_per_m.assign(G.cells(), 0.0);
   S.dpdeta_pa_per_m.assign(G.cells(), 0.0);
