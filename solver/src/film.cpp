@@ -1146,9 +1146,11 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     res.message = "JFO: negative film fraction " + std::to_string(tmin) + " (starved film?)";
   }
   if (res.converged && with_jacobian) {
-    (*with_jacobian)([&](const Eigen::MatrixXd& b, Eigen::MatrixXd& out, std::string*) {
+    (*with_jacobian)([&](const Eigen::MatrixXd& b, Eigen::MatrixXd& out, std::string* err) {
       kept_solve(b, out);
-      return out.allFinite();
+      if (out.allFinite()) return true;
+      if (err) *err = "JFO linear responses: the solve with the complementarity Jacobian gave non-finite values";
+      return false;
     });
   }
   return res;
