@@ -927,6 +927,35 @@ TEST(CavitationResponses, JfoResponsesMatchFiniteDifferencesOfTheSolution) {
   expect_responses_match_differences(S, o, 0.02);
 }
 
+// The responses are solved together (one multi-column solve through the
+// Schur complement on the cavity): each mode's must be the one it gets alone.
+TEST(CavitationResponses, JfoResponsesSolvedTogetherEqualEachAlone) {
+  const ResponseCase& rc = response_case();
+  FilmOptions o;
+  o.cavitation = CavitationModel::MassConserving;
+  o.newton_tolerance = 1e-12;
+  const FilmSolution both = egm::solve_film(rc.base, o, &rc.modes, &rc.modes);
+  const std::vector<std::vector<double>> second = {rc.modes[1]};
+  const FilmSolution alone = egm::solve_film(rc.base, o, &second, &second);
+  ASSERT_TRUE(both.summary.ok() && alone.summary.ok());
+  ASSERT_GT(both.summary.cavitated_cells, 100);
+  ASSERT_EQ(alone.squeeze_response_pa.size(), 1u);
+  ASSERT_EQ(alone.gap_response_pa.size(), 1u);
+  auto max_abs = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+  };
+  for (const auto& [b, a] : {std::pair{&both.squeeze_response_pa[1], &alone.squeeze_response_pa[0]},
+                             std::pair{&both.gap_response_pa[1], &alone.gap_response_pa[0]}}) {
+    const double scale = max_abs(*a);
+    ASSERT_GT(scale, 0);
+    double d = 0;
+    for (std::size_t c = 0; c < a->size(); ++c) d = std::max(d, std::abs((*b)[c] - (*a)[c]));
+    EXPECT_LT(d, 1e-10 * scale);
+  }
+}
+
 // The same without a cavitation model (the full-film system's responses, all
 // right-hand sides solved together), with each linear solver: CHOLMOD,
 // UMFPACK and CG (one column at a time). The problem is linear in dh/dt and
@@ -943,7 +972,7 @@ TEST(CavitationResponses, FullFilmResponsesMatchFiniteDifferencesWithEachLinearS
     o.cg_relative_tolerance = 1e-12;
     const FilmSolution S = egm::solve_film(rc.base, o, &rc.modes, &rc.modes);
     ASSERT_TRUE(S.summary.ok()) << S.summary.BriefReport();
-    expect_responses_match_differences(S, o, 1e-4);
+    ASSERT_NO_FATAL_FAILURE(expect_responses_match_differences(S, o, 1e-4));
   }
 }
 
