@@ -906,6 +906,14 @@ void expect_responses_match_differences(const FilmSolution& S, const FilmOptions
   }
 }
 
+// JFO, solved tightly: the responses are compared at 2 % and 1e-10.
+FilmOptions jfo_response_options() {
+  FilmOptions o;
+  o.cavitation = CavitationModel::MassConserving;
+  o.newton_tolerance = 1e-12;
+  return o;
+}
+
 // The linear responses of a cavitating film (the implicit march step's
 // Jacobian and the period map's monodromy are built from them) against
 // central finite differences of the JFO solution itself: the film force's
@@ -918,22 +926,18 @@ void expect_responses_match_differences(const FilmSolution& S, const FilmOptions
 // pressures move.
 TEST(CavitationResponses, JfoResponsesMatchFiniteDifferencesOfTheSolution) {
   const ResponseCase& rc = response_case();
-  FilmOptions o;
-  o.cavitation = CavitationModel::MassConserving;
-  o.newton_tolerance = 1e-12;
+  const FilmOptions o = jfo_response_options();
   const FilmSolution S = egm::solve_film(rc.base, o, &rc.modes, &rc.modes);
   ASSERT_TRUE(S.summary.ok()) << S.summary.BriefReport();
   ASSERT_GT(S.summary.cavitated_cells, 100);
-  expect_responses_match_differences(S, o, 0.02);
+  ASSERT_NO_FATAL_FAILURE(expect_responses_match_differences(S, o, 0.02));
 }
 
 // The responses are solved together (one multi-column solve through the
 // Schur complement on the cavity): each mode's must be the one it gets alone.
 TEST(CavitationResponses, JfoResponsesSolvedTogetherEqualEachAlone) {
   const ResponseCase& rc = response_case();
-  FilmOptions o;
-  o.cavitation = CavitationModel::MassConserving;
-  o.newton_tolerance = 1e-12;
+  const FilmOptions o = jfo_response_options();
   const FilmSolution both = egm::solve_film(rc.base, o, &rc.modes, &rc.modes);
   const std::vector<std::vector<double>> second = {rc.modes[1]};
   const FilmSolution alone = egm::solve_film(rc.base, o, &second, &second);

@@ -638,8 +638,8 @@ std::uint64_t pattern_key(const Discretization& D) {
 // lagged (updated after each step). Returns false with a message if not converged.
 struct JfoResult { bool converged = false; int iterations = 0, row_updates = 0; std::string message; };
 
-// b -> x with x = J^-1 b for a kept Jacobian J; false on failure (err says why)
-// X = J^-1 B, for the columns of B together
+// B -> X with X = J^-1 B (the columns of B solved together) for a kept
+// Jacobian J; false on failure (err says why)
 using LinearSolve = std::function<bool(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* err)>;
 
 // with_jacobian (may be null): called once on convergence, after x and theta
