@@ -9,11 +9,13 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cstdint>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -433,30 +435,85 @@ struct JfoCholmod {
   bool analysed = false;  // the pattern's ordering and symbolic analysis are done
 };
 
-// A sparse matrix refilled many times from triplets in the same order and
-// pattern: the first fill builds it (setFromTriplets) and records where each
-// triplet lands, later fills only add values at those slots.
-class TripletRefill {
- public:
-  void fill(SpMat& M, const std::vector<Eigen::Triplet<double>>& t) {
-    if (slot_.size() != t.size()) {
-      M.setFromTriplets(t.begin(), t.end());
-      slot_.resize(t.size());
-      for (std::size_t k = 0; k < t.size(); ++k) {
-        const int c = t[k].col(), r = t[k].row();
-        const int* b = M.innerIndexPtr() + M.outerIndexPtr()[c];
-        const int* e = M.innerIndexPtr() + M.outerIndexPtr()[c + 1];
-        slot_[k] = static_cast<int>(std::lower_bound(b, e, r) - M.innerIndexPtr());
+// The JFO Jacobian J (full) and its full-film block L (lower triangle) have
+// the Poiseuille matrix's pattern (each unknown and its face neighbours):
+// built directly in compressed form, with where each interior face's
+// off-diagonal entries and each unknown's diagonal sit in the value arrays,
+// so that J and L are assembled in place (values only).
+struct JfoPattern {
+  SpMat J, L;
+  std::vector<std::array<int, 2>> j_face;  // J's (a,b) and (b,a) of face a-b
+  std::vector<int> j_diag, l_face, l_diag;
+  JfoPattern(const std::vector<std::pair<int, int>>& faces, int nu) {
+    // each unknown's neighbours, with the faces joining them, ascending
+    std::vector<int> start(nu + 1, 0);
+    for (const auto& [a, b] : faces) { ++start[a + 1]; ++start[b + 1]; }
+    for (int u = 0; u < nu; ++u) start[u + 1] += start[u];
+    std::vector<std::pair<int, int>> adj(start[nu]);
+    {
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (std::size_t k = 0; k < faces.size(); ++k) {
+        const auto [a, b] = faces[k];
+        adj[fill[a]++] = {b, static_cast<int>(k)};
+        adj[fill[b]++] = {a, static_cast<int>(k)};
       }
-      return;
     }
-    double* v = M.valuePtr();
-    std::fill(v, v + M.nonZeros(), 0.0);
-    for (std::size_t k = 0; k < t.size(); ++k) v[slot_[k]] += t[k].value();
+    for (int u = 0; u < nu; ++u)  // (a few each: insertion sort)
+      for (int q = start[u] + 1; q < start[u + 1]; ++q)
+        for (int r = q; r > start[u] && adj[r] < adj[r - 1]; --r) std::swap(adj[r], adj[r - 1]);
+    j_face.resize(faces.size());
+    l_face.resize(faces.size());
+    j_diag.resize(nu);
+    l_diag.resize(nu);
+    // at most: the diagonal and every neighbour (fewer with repeated faces)
+    J.resize(nu, nu);
+    J.resizeNonZeros(nu + static_cast<Eigen::Index>(adj.size()));
+    L.resize(nu, nu);
+    L.resizeNonZeros(nu + static_cast<Eigen::Index>(faces.size()));
+    int *jo = J.outerIndexPtr(), *ji = J.innerIndexPtr(), *lo = L.outerIndexPtr(), *li = L.innerIndexPtr();
+    int jn = 0, ln = 0;  // entries so far (the next one's slot)
+    for (int u = 0; u < nu; ++u) {
+      jo[u] = jn;
+      lo[u] = ln;
+      bool diag = false;
+      auto put_diag = [&] {
+        ji[jn] = u; j_diag[u] = jn++;
+        li[ln] = u; l_diag[u] = ln++;
+        diag = true;
+      };
+      for (int q = start[u]; q < start[u + 1]; ++q) {
+        const auto [v, k] = adj[q];
+        if (!diag && v > u) put_diag();
+        const bool again = q > start[u] && adj[q - 1].first == v;  // a second face to the same neighbour
+        if (!again) ji[jn++] = v;
+        if (!again && v > u) li[ln++] = v;
+        j_face[k][faces[k].first == u ? 1 : 0] = jn - 1;  // column u holds (v, u): (b,a) if u = a
+        if (v > u) l_face[k] = ln - 1;
+      }
+      if (!diag) put_diag();
+    }
+    jo[nu] = jn;
+    lo[nu] = ln;
+    J.resizeNonZeros(jn);
+    L.resizeNonZeros(ln);
   }
- private:
-  std::vector<int> slot_;
 };
+
+// A column-major matrix from triplets already in its storage order (columns
+// ascending, rows ascending within each, no duplicates: as read off another
+// column-major matrix), built in place without setFromTriplets' sort.
+void set_from_ordered_triplets(SpMat& M, Eigen::Index rows, Eigen::Index cols,
+                               const std::vector<Eigen::Triplet<double>>& t) {
+  M.resize(rows, cols);
+  M.reserve(static_cast<Eigen::Index>(t.size()));
+  std::size_t k = 0;
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    M.startVec(c);
+    for (; k < t.size() && t[k].col() == c; ++k) M.insertBack(t[k].row(), c) = t[k].value();
+  }
+  M.finalize();
+  if (k != t.size()) throw std::logic_error("set_from_ordered_triplets: triplets out of column order");
+}
 
 std::unique_ptr<LinearSolver> make_solver(const FilmOptions& o) {
   switch (o.linear_solver) {
@@ -674,15 +731,26 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   }
   scale = std::max(scale, 1e-300);
 
-  std::vector<Eigen::Triplet<double>> trip;
+  // J and the full-film block L, assembled in place on their pattern
+  JfoPattern pat = [&] {
+    std::vector<std::pair<int, int>> faces(D.inner.size());
+    for (std::size_t k = 0; k < D.inner.size(); ++k) faces[k] = {D.unknown[D.inner[k].P], D.unknown[D.inner[k].N]};
+    return JfoPattern(faces, nu);
+  }();
+  SpMat& J = pat.J;
+  SpMat& L = pat.L;
+  double* const jv = J.valuePtr();
+  const std::array<int, 2>* const j_face = pat.j_face.data();
+  const int* const j_diag = pat.j_diag.data();
   auto eval = [&](const Eigen::VectorXd& ph, Eigen::VectorXd& R, bool jac) {
     R.setZero(nu);
-    if (jac) trip.clear();
+    if (jac) std::fill(jv, jv + J.nonZeros(), 0.0);
     auto psi = [&](int u) { return psi_cav + std::max(ph[u], 0.0); };
     auto th = [&](int u) { return 1.0 + std::min(ph[u], 0.0) / c_theta; };
     auto dpsi = [&](int u) { return ph[u] >= 0 ? 1.0 : 0.0; };
     auto dth = [&](int u) { return ph[u] >= 0 ? 0.0 : 1.0 / c_theta; };
-    for (const InteriorFace& f : D.inner) {
+    for (std::size_t k = 0; k < D.inner.size(); ++k) {
+      const InteriorFace& f = D.inner[k];
       const int a = D.unknown[f.P], b = D.unknown[f.N];
       const double rc = 0.5 * (rho[f.P] + rho[f.N]) * f.couette;
       const bool out = f.couette >= 0;  // from P to N: P is upstream
@@ -692,8 +760,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (jac) {
         const double ja = f.a * dpsi(a) + (out ? rc * dth(a) : 0.0);
         const double jb = -f.a * dpsi(b) + (out ? 0.0 : rc * dth(b));
-        trip.emplace_back(a, a, ja); trip.emplace_back(a, b, jb);
-        trip.emplace_back(b, a, -ja); trip.emplace_back(b, b, -jb);
+        jv[j_diag[a]] += ja; jv[j_face[k][0]] += jb;
+        jv[j_face[k][1]] -= ja; jv[j_diag[b]] -= jb;
       }
     }
     for (std::size_t k = 0; k < D.bnd.size(); ++k) {
@@ -702,12 +770,12 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       const double rc = rho[f.P] * f.couette;
       const bool out = f.couette >= 0;  // inflow from a patch is liquid (theta = 1)
       R[a] += f.a * (psi(a) - psi_d[k]) + rc * (out ? th(a) : 1.0);
-      if (jac) trip.emplace_back(a, a, f.a * dpsi(a) + (out ? rc * dth(a) : 0.0));
+      if (jac) jv[j_diag[a]] += f.a * dpsi(a) + (out ? rc * dth(a) : 0.0);
     }
     for (int u = 0; u < nu; ++u) {
       const double rs = rho[D.cell_of[u]] * D.squeeze[u];
       R[u] += rs * th(u);
-      if (jac) trip.emplace_back(u, u, rs * dth(u));
+      if (jac) jv[j_diag[u]] += rs * dth(u);
     }
   };
 
@@ -719,8 +787,6 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   // J_FF depends on the cavity set only (the matrix depends on h alone): while
   // the set holds, its factorisation and the Schur complement of the last
   // change are kept (a chord step; only the lagged density moves them).
-  SpMat J(nu, nu);
-  TripletRefill j_fill, l_fill;
   std::vector<double> diag_a(nu, 0.0);
   for (const InteriorFace& f : D.inner) { diag_a[D.unknown[f.P]] += f.a; diag_a[D.unknown[f.N]] += f.a; }
   for (const BoundaryFace& f : D.bnd) diag_a[D.unknown[f.P]] += f.a;
@@ -730,8 +796,6 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   Eigen::UmfPackLU<SpMat> lu;
   lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
   bool lu_analysed = false;
-  std::vector<Eigen::Triplet<double>> ltrip;
-  SpMat L(nu, nu);
   Eigen::VectorXd R(nu), Rn(nu), step(nu), trial(nu);
   std::vector<int> cidx(nu), prev_cidx;
   // the kept factorisations of the last cavity set
@@ -832,7 +896,6 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const bool done = rn <= o.newton_tolerance;
     if (done && !with_jacobian) { res.converged = true; break; }
     if (new_set) {
-      j_fill.fill(J, trip);
       // A few cells changing side: delete their rows from the factorisation
       // (new cavity cells) and add them back (new full-film cells), each a
       // rank-2 update; many: factorise afresh.
@@ -881,13 +944,13 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         ++res.row_updates;
       }
       if (!modified) {
-        ltrip.clear();
-        for (const InteriorFace& f : D.inner) {
-          const int a = D.unknown[f.P], b = D.unknown[f.N];
-          ltrip.emplace_back(std::max(a, b), std::min(a, b), (cidx[a] < 0 && cidx[b] < 0) ? -f.a : 0.0);
+        double* lv = L.valuePtr();
+        std::fill(lv, lv + L.nonZeros(), 0.0);  // (+=: two faces may join the same two cells)
+        for (std::size_t k = 0; k < D.inner.size(); ++k) {
+          const int a = D.unknown[D.inner[k].P], b = D.unknown[D.inner[k].N];
+          if (cidx[a] < 0 && cidx[b] < 0) lv[pat.l_face[k]] -= D.inner[k].a;
         }
-        for (int u = 0; u < nu; ++u) ltrip.emplace_back(u, u, cidx[u] < 0 ? diag_a[u] : 1.0);
-        l_fill.fill(L, ltrip);
+        for (int u = 0; u < nu; ++u) lv[pat.l_diag[u]] = cidx[u] < 0 ? diag_a[u] : 1.0;
         if (!cached->analysed) { chol.analyzePattern(L); cached->analysed = true; }
         chol.factorize(L);
         if (chol.info() != Eigen::Success) { res.message = "CHOLMOD factorization of the JFO full-film block failed"; return res; }
@@ -928,10 +991,9 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
               tfc.emplace_back(row, kpos[col], v);
             }
           }
-        JCF.resize(nc, nu);
-        JCF.setFromTriplets(tcf.begin(), tcf.end());
-        JFC.resize(nu, static_cast<int>(K.size()));
-        JFC.setFromTriplets(tfc.begin(), tfc.end());
+        // (the triplets come in J's storage order)
+        set_from_ordered_triplets(JCF, nc, nu, tcf);
+        set_from_ordered_triplets(JFC, nu, static_cast<Eigen::Index>(K.size()), tfc);
         // J_CC alone is the upwind Couette transport of theta through the
         // cavity: each cell's row reads its own theta and its upstream
         // neighbours', so unless the flow closes a loop inside the cavity it
@@ -940,8 +1002,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         // (E: the columns K) is solved by the Woodbury formula, with
         // substitutions in that order and a dense |K| x |K| LU, instead of a
         // sparse LU of S.
-        JCC.resize(nc, nc);
-        JCC.setFromTriplets(tcc.begin(), tcc.end());
+        set_from_ordered_triplets(JCC, nc, nc, tcc);
         JCC_rows = JCC;
         {
           std::vector<int> pending(nc, 0);  // upstream cells not yet ordered
