@@ -505,14 +505,22 @@ struct JfoPattern {
 void set_from_ordered_triplets(SpMat& M, Eigen::Index rows, Eigen::Index cols,
                                const std::vector<Eigen::Triplet<double>>& t) {
   M.resize(rows, cols);
-  M.reserve(static_cast<Eigen::Index>(t.size()));
+  M.resizeNonZeros(static_cast<Eigen::Index>(t.size()));
+  int *outer = M.outerIndexPtr(), *inner = M.innerIndexPtr();
+  double* value = M.valuePtr();
   std::size_t k = 0;
+  bool ordered = true;
   for (Eigen::Index c = 0; c < cols; ++c) {
-    M.startVec(c);
-    for (; k < t.size() && t[k].col() == c; ++k) M.insertBack(t[k].row(), c) = t[k].value();
+    outer[c] = static_cast<int>(k);
+    for (; k < t.size() && t[k].col() == c; ++k) {
+      inner[k] = t[k].row();
+      value[k] = t[k].value();
+      ordered = ordered && (k == static_cast<std::size_t>(outer[c]) || inner[k] > inner[k - 1]);
+    }
   }
-  M.finalize();
-  if (k != t.size()) throw std::logic_error("set_from_ordered_triplets: triplets out of column order");
+  outer[cols] = static_cast<int>(k);
+  ordered = ordered && k == t.size();
+  if (!ordered) throw std::logic_error("set_from_ordered_triplets: triplets out of storage order");
 }
 
 std::unique_ptr<LinearSolver> make_solver(const FilmOptions& o) {
@@ -808,7 +816,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   Eigen::VectorXd work;
   std::vector<char> touched;     // rows of work the forward substitution has reached
   std::vector<int> touched_list; // (those rows)
-  constexpr int kCwBlock = 16;
+  constexpr int kCwBlock = 16;  // (the cw_block widths below assume 16)
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> slu;
   using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
   SpMat JCC;                     // J_CC, by columns and by rows
@@ -1059,51 +1067,59 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
             if (work.size() != static_cast<Eigen::Index>(nu) * kCwBlock) work.setZero(static_cast<Eigen::Index>(nu) * kCwBlock);
             if (touched.size() != static_cast<std::size_t>(nu)) touched.assign(nu, 0);
             double* w = work.data();
-            for (int k0 = 0; k0 < ncols; k0 += kCwBlock) {
-              const int nb = std::min(kCwBlock, ncols - k0);
+            // a block of nb <= Width columns from k0 (Width: 16, or the
+            // multiple of 4 that fits the last columns)
+            auto cw_block = [&]<int Width>(int k0, int nb) {
               int j0 = nu;
               touched_list.clear();
               for (int k = 0; k < nb; ++k)
                 for (SpMat::InnerIterator itb(JFC, k0 + k); itb; ++itb) {
                   const int j = pinv[itb.row()];
-                  w[static_cast<std::size_t>(j) * kCwBlock + k] = itb.value();
+                  w[static_cast<std::size_t>(j) * Width + k] = itb.value();
                   if (!touched[j]) { touched[j] = 1; touched_list.push_back(j); }
                   j0 = std::min(j0, j);
                 }
               for (int j = j0; j < nu; ++j) {  // L Z = P B
                 if (!touched[j]) continue;
-                const double* zj = w + static_cast<std::size_t>(j) * kCwBlock;
+                const double* zj = w + static_cast<std::size_t>(j) * Width;
                 for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
-                  double* zi = w + static_cast<std::size_t>(Li[q]) * kCwBlock;
+                  double* zi = w + static_cast<std::size_t>(Li[q]) * Width;
                   const double l = Lx[q];
-                  for (int k = 0; k < kCwBlock; ++k) zi[k] -= l * zj[k];
+                  for (int k = 0; k < Width; ++k) zi[k] -= l * zj[k];
                   if (!touched[Li[q]]) { touched[Li[q]] = 1; touched_list.push_back(Li[q]); }
                 }
               }
               for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' W = D^-1 Z, needed rows
                 const int j = *jt;
-                double v[kCwBlock];
-                const double* zj = w + static_cast<std::size_t>(j) * kCwBlock;
+                double v[Width];
+                const double* zj = w + static_cast<std::size_t>(j) * Width;
                 const double dinv = 1 / Lx[Lp[j]];
-                for (int k = 0; k < kCwBlock; ++k) v[k] = zj[k] * dinv;
+                for (int k = 0; k < Width; ++k) v[k] = zj[k] * dinv;
                 for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
-                  const double* wi = w + static_cast<std::size_t>(Li[q]) * kCwBlock;
+                  const double* wi = w + static_cast<std::size_t>(Li[q]) * Width;
                   const double l = Lx[q];
-                  for (int k = 0; k < kCwBlock; ++k) v[k] -= l * wi[k];
+                  for (int k = 0; k < Width; ++k) v[k] -= l * wi[k];
                 }
-                std::copy(v, v + kCwBlock, w + static_cast<std::size_t>(j) * kCwBlock);
+                std::copy(v, v + Width, w + static_cast<std::size_t>(j) * Width);
               }
               for (const auto& t : tcf) {
-                const double* wr = w + static_cast<std::size_t>(pinv[t.col()]) * kCwBlock;
+                const double* wr = w + static_cast<std::size_t>(pinv[t.col()]) * Width;
                 for (int k = 0; k < nb; ++k) CW(t.row(), k0 + k) += t.value() * wr[k];
               }
               // clear the rows written: the forward substitution's reach and
               // the backward one's needed rows (a small part of work)
               for (int j : touched_list) {
-                std::fill_n(w + static_cast<std::size_t>(j) * kCwBlock, kCwBlock, 0.0);
+                std::fill_n(w + static_cast<std::size_t>(j) * Width, Width, 0.0);
                 touched[j] = 0;
               }
-              for (int j : need_list) std::fill_n(w + static_cast<std::size_t>(j) * kCwBlock, kCwBlock, 0.0);
+              for (int j : need_list) std::fill_n(w + static_cast<std::size_t>(j) * Width, Width, 0.0);
+            };
+            for (int k0 = 0; k0 < ncols; k0 += kCwBlock) {
+              const int nb = std::min(kCwBlock, ncols - k0);
+              if (nb > 12) cw_block.template operator()<16>(k0, nb);
+              else if (nb > 8) cw_block.template operator()<12>(k0, nb);
+              else if (nb > 4) cw_block.template operator()<8>(k0, nb);
+              else cw_block.template operator()<4>(k0, nb);
             }
           } else {
             Eigen::MatrixXd W = chol.solve(Eigen::MatrixXd(JFC));
