@@ -836,6 +836,67 @@ TEST(CavitationPad2D, IsoVG46BoundsComplementarityMassBalance) {
   check_pad({"ISO VG46", oil, 0.5e-6, 0.01});
 }
 
+// A periodic direction of two cells joins each pair of cells by two faces
+// (across the cell edge and across the period). The JFO Jacobian, its
+// full-film block and the block's row updates must count both: the same pad,
+// its pocket in every other row, on 2 periodic rows (repeated faces) and on 4
+// (none) has the same solution and the same linear responses, which are
+// solved with those matrices. (On 4 rows the responses equal central
+// differences of the solution: squeeze -2.9034e12 Pa/(m/s) against
+// -2.9034e12 at 1e-10 m/s, gap 3.16289e10 Pa/m against 3.16289e10.) Before
+// the row update summed the two faces, the 2-row responses were 59 % off.
+TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
+  constexpr int nx = 60;
+  constexpr double Lx = 10e-3, dy = 1e-3, h0 = 1e-6;
+  Fluid f = Fluid::constant(kDensity, 0.01);
+  f.cavitation_pressure_pa = 0.5e5;
+  struct Run { StructuredGrid g; FilmSolution s; };
+  auto run = [&](int ny) {
+    Run r{StructuredGrid::cartesian(0, Lx, nx, 0, ny * dy, ny, true), {}};
+    FilmProblem pr = FilmProblem::all_film(r.g, f, h0);
+    pr.patch_pressure_pa = {1e5, 1.2e5};
+    pr.edge_xi_lo.assign(ny, 0);
+    pr.edge_xi_hi.assign(ny, 1);
+    pr.u_xi_m_per_s.assign(r.g.cells(), 0.05);
+    for (int k = 0; k < r.g.cells(); ++k) {
+      const double x = r.g.xi_c(k % nx);
+      if (x > 3e-3 && x < 6e-3 && (k / nx) % 2 == 0) pr.h_m[k] = h0 + 3e-6;
+    }
+    const std::vector<std::vector<double>> modes = {std::vector<double>(r.g.cells(), 1.0)};
+    r.s = egm::solve_film(pr, options(CavitationModel::MassConserving), &modes, &modes);
+    return r;
+  };
+  const Run two = run(2), four = run(4);
+  ASSERT_TRUE(two.s.summary.ok()) << two.s.summary.BriefReport();
+  ASSERT_TRUE(four.s.summary.ok()) << four.s.summary.BriefReport();
+  ASSERT_GT(two.s.summary.cavitated_cells, 0);  // (the Schur blocks are used)
+  double p_scale = 0, sq_scale = 0, gap_scale = 0;
+  for (int k = 0; k < four.g.cells(); ++k) {
+    p_scale = std::max(p_scale, std::abs(four.s.p_pa[k]));
+    sq_scale = std::max(sq_scale, std::abs(four.s.squeeze_response_pa[0][k]));
+    gap_scale = std::max(gap_scale, std::abs(four.s.gap_response_pa[0][k]));
+  }
+  ASSERT_GT(sq_scale, 0);
+  ASSERT_GT(gap_scale, 0);
+  double dp = 0, dth = 0, dsq = 0, dgap = 0;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int k4 = four.g.index(i, j), k2 = two.g.index(i, j % 2);
+      dp = std::max(dp, std::abs(four.s.p_pa[k4] - two.s.p_pa[k2]));
+      dth = std::max(dth, std::abs(four.s.theta[k4] - two.s.theta[k2]));
+      dsq = std::max(dsq, std::abs(four.s.squeeze_response_pa[0][k4] - two.s.squeeze_response_pa[0][k2]));
+      dgap = std::max(dgap, std::abs(four.s.gap_response_pa[0][k4] - two.s.gap_response_pa[0][k2]));
+    }
+  std::printf("[2 vs 4 periodic rows] %d / %d cavitated; max differences: p %.1e, theta %.1e, squeeze response %.1e, "
+              "gap response %.1e (relative)\n", two.s.summary.cavitated_cells, four.s.summary.cavitated_cells,
+              dp / p_scale, dth, dsq / sq_scale, dgap / gap_scale);
+  EXPECT_EQ(2 * two.s.summary.cavitated_cells, four.s.summary.cavitated_cells);
+  EXPECT_LE(dp, 1e-9 * p_scale);
+  EXPECT_LE(dth, 1e-9);
+  EXPECT_LE(dsq, 1e-8 * sq_scale);
+  EXPECT_LE(dgap, 1e-8 * gap_scale);
+}
+
 // Case 1A's tilted gap (0.8/6/3 um) at 120 bar, 300 rpm with a constant fluid,
 // its two modes (uniform, in proportion to the gap) and the film force.
 struct ResponseCase {

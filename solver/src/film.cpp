@@ -940,8 +940,17 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
           double* rx = static_cast<double*>(rcol->x);
           int nz = 0;
           ri[nz] = pinv[u]; rx[nz++] = diag_a[u];
-          for (int q = nbr_start[u]; q < nbr_start[u + 1] && nz < 16; ++q)
-            if (present[nbr[q].first]) { ri[nz] = pinv[nbr[q].first]; rx[nz++] = -nbr[q].second; }
+          for (int q = nbr_start[u]; q < nbr_start[u + 1] && nz < 16; ++q) {
+            if (!present[nbr[q].first]) continue;
+            // (two faces to the same neighbour, as across a period of two
+            // cells: one entry, their sum)
+            const int r = pinv[nbr[q].first];
+            int at = 1;
+            while (at < nz && ri[at] != r) ++at;
+            if (at < nz) { rx[at] -= nbr[q].second; continue; }
+            ri[nz] = r;
+            rx[nz++] = -nbr[q].second;
+          }
           static_cast<int*>(rcol->p)[0] = 0;
           static_cast<int*>(rcol->p)[1] = nz;
           ok = cholmod_rowadd(pinv[u], rcol.get(), F, &cc) != 0;
