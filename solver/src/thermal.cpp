@@ -99,13 +99,22 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
     return nb;
   };
 
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(7 * static_cast<std::size_t>(nu));
+  // K row by row, laid out in place (each row: its film neighbours' entries
+  // in the order made, then the diagonal; sorted and repeated columns summed
+  // in that order, as setFromTriplets would)
+  Eigen::SparseMatrix<double, Eigen::RowMajor> K(nu, nu);
+  K.resizeNonZeros(9 * static_cast<Eigen::Index>(nu));  // at most 2 per side and the diagonal
+  int *k_outer = K.outerIndexPtr(), *k_inner = K.innerIndexPtr();
+  double* k_value = K.valuePtr();
+  int kn = 0;
+  std::pair<int, double> row[9];
+  int nr = 0;
   Eigen::VectorXd b = Eigen::VectorXd::Zero(nu), diag = Eigen::VectorXd::Zero(nu);
   std::vector<double> gb(n, 0.0), gg(n, 0.0), area(n, 0.0);  // wall conductances (W/K) per cell
   for (int u = 0; u < nu; ++u) {
     const int c = cell_of[u];
     const int i = c % nx;
+    nr = 0;
     const double A = pr.film_area(c);
     area[c] = A;
     const double h = hcell(c);
@@ -134,7 +143,7 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
       const int N = neighbour(c, s, &edge);
       const bool film_nb = N >= 0 && pr.cell_patch[N] == kFilmCell;
       if (film_nb) {
-        if (m < 0) { diag[u] += -cp * m; trip.emplace_back(u, unk[N], cp * m); }
+        if (m < 0) { diag[u] += -cp * m; row[nr++] = {unk[N], cp * m}; }
         if (o.inplane_conduction) {
           double L, dist;
           if (s < 2) {
@@ -147,7 +156,7 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
           }
           const double kap = kf * 0.5 * (h + hcell(N)) * L / dist;
           diag[u] += kap;
-          trip.emplace_back(u, unk[N], -kap);
+          row[nr++] = {unk[N], -kap};
         }
       } else if (m < 0) {  // inflow from a patch at its temperature
         const int label = N >= 0 ? pr.cell_patch[N] : edge;
@@ -156,10 +165,18 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
         b[u] += -cp * m * Tin;
       }
     }
+    row[nr++] = {u, diag[u]};
+    for (int q = 1; q < nr; ++q)  // (stable: repeated columns keep their order)
+      for (int r = q; r > 0 && row[r].first < row[r - 1].first; --r) std::swap(row[r], row[r - 1]);
+    k_outer[u] = kn;
+    for (int q = 0; q < nr; ++q) {
+      if (q > 0 && row[q].first == row[q - 1].first) { k_value[kn - 1] += row[q].second; continue; }
+      k_inner[kn] = row[q].first;
+      k_value[kn++] = row[q].second;
+    }
   }
-  for (int u = 0; u < nu; ++u) trip.emplace_back(u, u, diag[u]);
-  Eigen::SparseMatrix<double, Eigen::RowMajor> K(nu, nu);
-  K.setFromTriplets(trip.begin(), trip.end());
+  k_outer[nu] = kn;
+  K.resizeNonZeros(kn);
   // The matrix is an M-matrix, strongly diagonally dominant where the walls
   // conduct: BiCGSTAB with a Jacobi preconditioner converges in a few tens of iterations
   // (to a residual far below the energy-balance tolerance); UMFPACK when
