@@ -851,6 +851,11 @@ TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
   Fluid f = Fluid::constant(kDensity, 0.01);
   f.cavitation_pressure_pa = 0.5e5;
   struct Run { StructuredGrid g; FilmSolution s; };
+  // the pocket in the even rows, then in the odd ones: the cavity sits at
+  // the lower and then the higher index of each doubly joined pair, so that
+  // both off-diagonal entries of a repeated face reach the Schur blocks
+  for (int parity = 0; parity < 2; ++parity) {
+  SCOPED_TRACE(parity == 0 ? "pocket in the even rows" : "pocket in the odd rows");
   auto run = [&](int ny) {
     Run r{StructuredGrid::cartesian(0, Lx, nx, 0, ny * dy, ny, true), {}};
     FilmProblem pr = FilmProblem::all_film(r.g, f, h0);
@@ -860,7 +865,7 @@ TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
     pr.u_xi_m_per_s.assign(r.g.cells(), 0.05);
     for (int k = 0; k < r.g.cells(); ++k) {
       const double x = r.g.xi_c(k % nx);
-      if (x > 3e-3 && x < 6e-3 && (k / nx) % 2 == 0) pr.h_m[k] = h0 + 3e-6;
+      if (x > 3e-3 && x < 6e-3 && (k / nx) % 2 == parity) pr.h_m[k] = h0 + 3e-6;
     }
     const std::vector<std::vector<double>> modes = {std::vector<double>(r.g.cells(), 1.0)};
     r.s = egm::solve_film(pr, options(CavitationModel::MassConserving), &modes, &modes);
@@ -870,6 +875,7 @@ TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
   ASSERT_TRUE(two.s.summary.ok()) << two.s.summary.BriefReport();
   ASSERT_TRUE(four.s.summary.ok()) << four.s.summary.BriefReport();
   ASSERT_GT(two.s.summary.cavitated_cells, 0);  // (the Schur blocks are used)
+  ASSERT_GT(two.s.summary.jfo_row_updates, 0);  // (and the row updates)
   double p_scale = 0, sq_scale = 0, gap_scale = 0;
   for (int k = 0; k < four.g.cells(); ++k) {
     p_scale = std::max(p_scale, std::abs(four.s.p_pa[k]));
@@ -887,14 +893,16 @@ TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
       dsq = std::max(dsq, std::abs(four.s.squeeze_response_pa[0][k4] - two.s.squeeze_response_pa[0][k2]));
       dgap = std::max(dgap, std::abs(four.s.gap_response_pa[0][k4] - two.s.gap_response_pa[0][k2]));
     }
-  std::printf("[2 vs 4 periodic rows] %d / %d cavitated; max differences: p %.1e, theta %.1e, squeeze response %.1e, "
-              "gap response %.1e (relative)\n", two.s.summary.cavitated_cells, four.s.summary.cavitated_cells,
+  std::printf("[2 vs 4 periodic rows, pocket rows %s] %d / %d cavitated, %d row updates; max differences: p %.1e, theta %.1e, squeeze response %.1e, "
+              "gap response %.1e (relative)\n", parity == 0 ? "even" : "odd", two.s.summary.cavitated_cells,
+              four.s.summary.cavitated_cells, two.s.summary.jfo_row_updates,
               dp / p_scale, dth, dsq / sq_scale, dgap / gap_scale);
   EXPECT_EQ(2 * two.s.summary.cavitated_cells, four.s.summary.cavitated_cells);
   EXPECT_LE(dp, 1e-9 * p_scale);
   EXPECT_LE(dth, 1e-9);
   EXPECT_LE(dsq, 1e-8 * sq_scale);
   EXPECT_LE(dgap, 1e-8 * gap_scale);
+  }
 }
 
 // Case 1A's tilted gap (0.8/6/3 um) at 120 bar, 300 rpm with a constant fluid,
