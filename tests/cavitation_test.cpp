@@ -851,12 +851,7 @@ TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
   Fluid f = Fluid::constant(kDensity, 0.01);
   f.cavitation_pressure_pa = 0.5e5;
   struct Run { StructuredGrid g; FilmSolution s; };
-  // the pocket in the even rows, then in the odd ones: the cavity sits at
-  // the lower and then the higher index of each doubly joined pair, so that
-  // both off-diagonal entries of a repeated face reach the Schur blocks
-  for (int parity = 0; parity < 2; ++parity) {
-  SCOPED_TRACE(parity == 0 ? "pocket in the even rows" : "pocket in the odd rows");
-  auto run = [&](int ny) {
+  auto run = [&](int ny, int parity) {
     Run r{StructuredGrid::cartesian(0, Lx, nx, 0, ny * dy, ny, true), {}};
     FilmProblem pr = FilmProblem::all_film(r.g, f, h0);
     pr.patch_pressure_pa = {1e5, 1.2e5};
@@ -871,37 +866,42 @@ TEST(CavitationPad2D, TwoPeriodicRowsEqualFourWithTheSamePattern) {
     r.s = egm::solve_film(pr, options(CavitationModel::MassConserving), &modes, &modes);
     return r;
   };
-  const Run two = run(2), four = run(4);
-  ASSERT_TRUE(two.s.summary.ok()) << two.s.summary.BriefReport();
-  ASSERT_TRUE(four.s.summary.ok()) << four.s.summary.BriefReport();
-  ASSERT_GT(two.s.summary.cavitated_cells, 0);  // (the Schur blocks are used)
-  ASSERT_GT(two.s.summary.jfo_row_updates, 0);  // (and the row updates)
-  double p_scale = 0, sq_scale = 0, gap_scale = 0;
-  for (int k = 0; k < four.g.cells(); ++k) {
-    p_scale = std::max(p_scale, std::abs(four.s.p_pa[k]));
-    sq_scale = std::max(sq_scale, std::abs(four.s.squeeze_response_pa[0][k]));
-    gap_scale = std::max(gap_scale, std::abs(four.s.gap_response_pa[0][k]));
-  }
-  ASSERT_GT(sq_scale, 0);
-  ASSERT_GT(gap_scale, 0);
-  double dp = 0, dth = 0, dsq = 0, dgap = 0;
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const int k4 = four.g.index(i, j), k2 = two.g.index(i, j % 2);
-      dp = std::max(dp, std::abs(four.s.p_pa[k4] - two.s.p_pa[k2]));
-      dth = std::max(dth, std::abs(four.s.theta[k4] - two.s.theta[k2]));
-      dsq = std::max(dsq, std::abs(four.s.squeeze_response_pa[0][k4] - two.s.squeeze_response_pa[0][k2]));
-      dgap = std::max(dgap, std::abs(four.s.gap_response_pa[0][k4] - two.s.gap_response_pa[0][k2]));
+  // the pocket in the even rows, then in the odd ones: the cavity sits at
+  // the lower and then the higher index of each doubly joined pair, so that
+  // both off-diagonal entries of a repeated face reach the Schur blocks
+  for (int parity = 0; parity < 2; ++parity) {
+    SCOPED_TRACE(parity == 0 ? "pocket in the even rows" : "pocket in the odd rows");
+    const Run two = run(2, parity), four = run(4, parity);
+    ASSERT_TRUE(two.s.summary.ok()) << two.s.summary.BriefReport();
+    ASSERT_TRUE(four.s.summary.ok()) << four.s.summary.BriefReport();
+    ASSERT_GT(two.s.summary.cavitated_cells, 0);  // (the Schur blocks are used)
+    ASSERT_GT(two.s.summary.jfo_row_updates, 0);  // (and the row updates)
+    double p_scale = 0, sq_scale = 0, gap_scale = 0;
+    for (int k = 0; k < four.g.cells(); ++k) {
+      p_scale = std::max(p_scale, std::abs(four.s.p_pa[k]));
+      sq_scale = std::max(sq_scale, std::abs(four.s.squeeze_response_pa[0][k]));
+      gap_scale = std::max(gap_scale, std::abs(four.s.gap_response_pa[0][k]));
     }
-  std::printf("[2 vs 4 periodic rows, pocket rows %s] %d / %d cavitated, %d row updates; max differences: p %.1e, theta %.1e, squeeze response %.1e, "
-              "gap response %.1e (relative)\n", parity == 0 ? "even" : "odd", two.s.summary.cavitated_cells,
-              four.s.summary.cavitated_cells, two.s.summary.jfo_row_updates,
-              dp / p_scale, dth, dsq / sq_scale, dgap / gap_scale);
-  EXPECT_EQ(2 * two.s.summary.cavitated_cells, four.s.summary.cavitated_cells);
-  EXPECT_LE(dp, 1e-9 * p_scale);
-  EXPECT_LE(dth, 1e-9);
-  EXPECT_LE(dsq, 1e-8 * sq_scale);
-  EXPECT_LE(dgap, 1e-8 * gap_scale);
+    ASSERT_GT(sq_scale, 0);
+    ASSERT_GT(gap_scale, 0);
+    double dp = 0, dth = 0, dsq = 0, dgap = 0;
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int k4 = four.g.index(i, j), k2 = two.g.index(i, j % 2);
+        dp = std::max(dp, std::abs(four.s.p_pa[k4] - two.s.p_pa[k2]));
+        dth = std::max(dth, std::abs(four.s.theta[k4] - two.s.theta[k2]));
+        dsq = std::max(dsq, std::abs(four.s.squeeze_response_pa[0][k4] - two.s.squeeze_response_pa[0][k2]));
+        dgap = std::max(dgap, std::abs(four.s.gap_response_pa[0][k4] - two.s.gap_response_pa[0][k2]));
+      }
+    std::printf("[2 vs 4 periodic rows, pocket rows %s] %d / %d cavitated, %d row updates; max differences: p %.1e, "
+                "theta %.1e, squeeze response %.1e, gap response %.1e (relative)\n", parity == 0 ? "even" : "odd", two.s.summary.cavitated_cells,
+                four.s.summary.cavitated_cells, two.s.summary.jfo_row_updates,
+                dp / p_scale, dth, dsq / sq_scale, dgap / gap_scale);
+    EXPECT_EQ(2 * two.s.summary.cavitated_cells, four.s.summary.cavitated_cells);
+    EXPECT_LE(dp, 1e-9 * p_scale);
+    EXPECT_LE(dth, 1e-9);
+    EXPECT_LE(dsq, 1e-8 * sq_scale);
+    EXPECT_LE(dgap, 1e-8 * gap_scale);
   }
 }
 

@@ -444,12 +444,15 @@ struct JfoPattern {
   SpMat J, L;
   std::vector<std::array<int, 2>> j_face;  // J's (a,b) and (b,a) of face a-b
   std::vector<int> j_diag, l_face, l_diag;
-  JfoPattern(const std::vector<std::pair<int, int>>& faces, int nu) {
-    // each unknown's neighbours, with the faces joining them, ascending
-    std::vector<int> start(nu + 1, 0);
+  // each unknown u's neighbours with the faces joining them (neighbour, face),
+  // ascending: adj[start[u]] .. adj[start[u + 1] - 1]; a neighbour joined by
+  // two faces (a period of two cells) comes twice in a row
+  std::vector<int> start;
+  std::vector<std::pair<int, int>> adj;
+  JfoPattern(const std::vector<std::pair<int, int>>& faces, int nu) : start(nu + 1, 0) {
     for (const auto& [a, b] : faces) { ++start[a + 1]; ++start[b + 1]; }
     for (int u = 0; u < nu; ++u) start[u + 1] += start[u];
-    std::vector<std::pair<int, int>> adj(start[nu]);
+    adj.resize(start[nu]);
     {
       std::vector<int> fill(start.begin(), start.end() - 1);
       for (std::size_t k = 0; k < faces.size(); ++k) {
@@ -835,10 +838,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       for (int j = 0; j < b.cols(); ++j) b(r, j) /= d;
     }
   };
-  // for the row updates: the factor's inverse permutation, each unknown's
-  // neighbours (unknown, face coefficient), one n-by-1 column
-  std::vector<int> pinv, nbr_start;
-  std::vector<std::pair<int, double>> nbr;
+  // for the row updates: the factor's inverse permutation, one n-by-1 column
+  std::vector<int> pinv;
   cholmod_common& chol_common = chol.cholmod();
   auto free_sparse = [&chol_common](cholmod_sparse* m) { cholmod_free_sparse(&m, &chol_common); };
   std::unique_ptr<cholmod_sparse, decltype(free_sparse)> rcol(nullptr, free_sparse);
@@ -914,19 +915,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
       if (kept != Kept::None && changed <= o.jfo_row_update_limit && chol.modifiable()) {
         cholmod_factor* F = chol.factor();
         cholmod_common& cc = chol.cholmod();
-        if (nbr_start.empty()) {
-          ensure_pinv(F);
-          nbr_start.assign(nu + 1, 0);
-          for (const InteriorFace& f : D.inner) { ++nbr_start[D.unknown[f.P] + 1]; ++nbr_start[D.unknown[f.N] + 1]; }
-          for (int u = 0; u < nu; ++u) nbr_start[u + 1] += nbr_start[u];
-          nbr.resize(nbr_start[nu]);
-          std::vector<int> fillp(nbr_start.begin(), nbr_start.end() - 1);
-          for (const InteriorFace& f : D.inner) {
-            const int a = D.unknown[f.P], b = D.unknown[f.N];
-            nbr[fillp[a]++] = {b, f.a};
-            nbr[fillp[b]++] = {a, f.a};
-          }
-        }
+        ensure_pinv(F);
         bool ok = true;
         std::vector<char> present(nu);
         for (int u = 0; u < nu; ++u) present[u] = prev_cidx[u] < 0;
@@ -940,16 +929,13 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
           double* rx = static_cast<double*>(rcol->x);
           int nz = 0;
           ri[nz] = pinv[u]; rx[nz++] = diag_a[u];
-          for (int q = nbr_start[u]; q < nbr_start[u + 1] && nz < 16; ++q) {
-            if (!present[nbr[q].first]) continue;
-            // (two faces to the same neighbour, as across a period of two
-            // cells: one entry, their sum)
-            const int r = pinv[nbr[q].first];
-            int at = 1;
-            while (at < nz && ri[at] != r) ++at;
-            if (at < nz) { rx[at] -= nbr[q].second; continue; }
-            ri[nz] = r;
-            rx[nz++] = -nbr[q].second;
+          for (int q = pat.start[u]; q < pat.start[u + 1] && nz < 16; ++q) {
+            const auto [v, k] = pat.adj[q];
+            if (!present[v]) continue;
+            // two faces to the same neighbour: one entry, their sum
+            if (q > pat.start[u] && pat.adj[q - 1].first == v) { rx[nz - 1] -= D.inner[k].a; continue; }
+            ri[nz] = pinv[v];
+            rx[nz++] = -D.inner[k].a;
           }
           static_cast<int*>(rcol->p)[0] = 0;
           static_cast<int*>(rcol->p)[1] = nz;

@@ -107,14 +107,13 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
   int *k_outer = K.outerIndexPtr(), *k_inner = K.innerIndexPtr();
   double* k_value = K.valuePtr();
   int kn = 0;
-  std::pair<int, double> row[9];
-  int nr = 0;
   Eigen::VectorXd b = Eigen::VectorXd::Zero(nu), diag = Eigen::VectorXd::Zero(nu);
   std::vector<double> gb(n, 0.0), gg(n, 0.0), area(n, 0.0);  // wall conductances (W/K) per cell
   for (int u = 0; u < nu; ++u) {
     const int c = cell_of[u];
     const int i = c % nx;
-    nr = 0;
+    std::pair<int, double> row[9];  // this row's entries
+    int nr = 0;
     const double A = pr.film_area(c);
     area[c] = A;
     const double h = hcell(c);
