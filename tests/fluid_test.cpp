@@ -176,6 +176,23 @@ TEST_P(AllFluids, ClippedBelowVacuum) {
   EXPECT_LT(f.density_kg_per_m3(0.0, T), f.density_kg_per_m3(kAtm, T));
 }
 
+// The two-part form the film's output viscosity uses (the temperature part
+// cached per temperature field) is the law itself, bit for bit, and the
+// temperature part alone carries the temperature: the rest is linear in it.
+TEST_P(AllFluids, ViscosityFromPartsIsTheLawBitForBit) {
+  const Fluid f = make(GetParam());
+  for (double T : {15.0 + kC, 40.0 + kC, 75.0 + kC}) {
+    const double part = f.viscosity_temperature_part(T);
+    for (double p : {-0.5 * kBar, 0.0, kAtm, 50.0 * kBar, 300.0 * kBar}) {
+      const double rho = f.density_kg_per_m3(p, T);
+      EXPECT_EQ(f.viscosity_from_parts(p, rho, part), f.viscosity_pa_s(p, T)) << "T=" << T << " p=" << p;
+      EXPECT_DOUBLE_EQ(f.viscosity_from_parts(p, rho, 2 * part), 2 * f.viscosity_pa_s(p, T));
+    }
+  }
+  EXPECT_THROW(f.viscosity_temperature_part(-1.0), std::invalid_argument);
+  EXPECT_THROW(f.viscosity_from_parts(NAN, 850.0, 1e-5), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(Fluids, AllFluids,
                          ::testing::Values(FluidKind::IsoVG46, FluidKind::Water, FluidKind::JetA),
                          [](const auto& p) { return egm::fluid_kind_name(p.param); });

@@ -556,6 +556,14 @@ struct Discretization {
   std::vector<BoundaryFace> bnd;
   std::vector<double> squeeze;       // per unknown: phi_c dh/dt A (m^3/s), times rho gives mass rate
   std::vector<double> area;          // per unknown: the cell's film area (FilmProblem::film_area, m^2)
+  // per cell, with a temperature field (FilmProblem::temperature_k_cell):
+  // the Poiseuille conductance's temperature factor and the viscosity law's
+  // temperature part (Fluid::viscosity_temperature_part); null without one
+  std::shared_ptr<const struct TemperatureFactors> temperature;
+};
+
+struct TemperatureFactors {
+  std::vector<double> conductance, viscosity_part;
 };
 
 Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::string* err) {
@@ -604,7 +612,8 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   const double s_ref = per_cell_T ? pr.fluid.density_kg_per_m3(kAtmosphere_Pa, T_ref) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, T_ref) : 1.0;
   // The factors depend on the fluid and the temperature field alone, which the
   // march holds for a period of many solves: kept per thread by a hash of both.
-  std::shared_ptr<std::vector<double>> tf;
+  std::shared_ptr<TemperatureFactors> tfs;
+  const std::vector<double>* tf = nullptr;
   if (per_cell_T) {
     const Fluid& f = pr.fluid;
     Fnv1a key;
@@ -613,14 +622,20 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
                      f.constant_reference_pressure_pa})
       key.mix(v);
     for (double v : pr.temperature_k_cell) key.mix(v);
-    tf = per_thread_cached<std::vector<double>>(key.value);
-    if (tf->size() != static_cast<std::size_t>(n)) {
-      tf->assign(n, 1.0);
+    tfs = per_thread_cached<TemperatureFactors>(key.value);
+    if (tfs->conductance.size() != static_cast<std::size_t>(n)) {
+      tfs->conductance.assign(n, 1.0);
+      tfs->viscosity_part.resize(n);
       for (int c = 0; c < n; ++c) {  // (every cell: a function of the field alone)
         const double Tc = pr.temperature_k_cell[c];
-        if (Tc != T_ref) (*tf)[c] = f.density_kg_per_m3(kAtmosphere_Pa, Tc) / f.viscosity_pa_s(kAtmosphere_Pa, Tc) / s_ref;
+        const double part = f.viscosity_temperature_part(Tc), rho = f.density_kg_per_m3(kAtmosphere_Pa, Tc);
+        tfs->viscosity_part[c] = part;
+        // (= density / viscosity_pa_s at one atmosphere, bit for bit)
+        if (Tc != T_ref) tfs->conductance[c] = rho / f.viscosity_from_parts(kAtmosphere_Pa, rho, part) / s_ref;
       }
     }
+    tf = &tfs->conductance;
+    D.temperature = tfs;
   }
   for (int c : D.cell_of) {
     const double h = std::max(pr.h_m[c], floor);
@@ -1688,13 +1703,17 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   {
     // (a patch's cells share its pressure and temperature: the laws are
     // evaluated once per run of cells in the same state)
+    // (the viscosity law's temperature part: the discretisation's, per cell
+    // with a temperature field)
+    const std::vector<double>* part = D.temperature ? &D.temperature->viscosity_part : nullptr;
+    const double part_uniform = part ? 0.0 : pr.fluid.viscosity_temperature_part(pr.temperature_k);
     double last_p = std::numeric_limits<double>::quiet_NaN(), last_T = last_p, rho_c = 0, mu_c = 0;
     for (int c = 0; c < G.cells(); ++c) {
       const double p = std::max(S.p_pa[c], 0.0);
       const double Tc = pr.cell_temperature_k(c);
       if (!(p == last_p && Tc == last_T)) {
         rho_c = pr.fluid.density_kg_per_m3(p, Tc);
-        mu_c = pr.fluid.viscosity_pa_s(p, Tc);
+        mu_c = pr.fluid.viscosity_from_parts(p, rho_c, part ? (*part)[c] : part_uniform);
         last_p = p;
         last_T = Tc;
       }

@@ -163,14 +163,10 @@ double Fluid::density_kg_per_m3(double p_abs_pa, double T_K) const {
   throw std::logic_error("egm::Fluid::density_kg_per_m3: unknown FluidKind");
 }
 
-double Fluid::viscosity_pa_s(double p_abs_pa, double T_K) const {
-  check_state(p_abs_pa, T_K, "viscosity_pa_s");
-  const double pg = gauge_pressure(p_abs_pa);
+double Fluid::viscosity_temperature_part(double T_K) const {
+  check_state(kAtmosphere_Pa, T_K, "viscosity_temperature_part");
   switch (kind) {
-    case FluidKind::IsoVG46:
-      return density_kg_per_m3(p_abs_pa, T_K) *
-             walther_nu_m2_per_s(kOilWaltherA, kOilWaltherB, 0.0, T_K) *
-             std::exp(kOilBarusAlpha_per_Pa * pg);
+    case FluidKind::IsoVG46: return walther_nu_m2_per_s(kOilWaltherA, kOilWaltherB, 0.0, T_K);  // nu, m^2/s
     case FluidKind::Water:
       if (!(T_K > kWaterMuC_K)) {
         std::ostringstream msg;
@@ -178,15 +174,32 @@ double Fluid::viscosity_pa_s(double p_abs_pa, double T_K) const {
             << " K, got " << T_K << " K";
         throw std::invalid_argument(msg.str());
       }
-      return kWaterMuA_Pa_s * std::pow(10.0, kWaterMuB_K / (T_K - kWaterMuC_K));
-    case FluidKind::JetA:
-      return density_kg_per_m3(p_abs_pa, T_K) *
-             walther_nu_m2_per_s(kJetWaltherA, kJetWaltherB, 0.7, T_K) *
-             std::exp(kJetBarusAlpha_per_Pa * pg);
-    case FluidKind::Constant:
-      return constant_viscosity_pa_s;
+      return kWaterMuA_Pa_s * std::pow(10.0, kWaterMuB_K / (T_K - kWaterMuC_K));  // mu itself (no pressure term)
+    case FluidKind::JetA: return walther_nu_m2_per_s(kJetWaltherA, kJetWaltherB, 0.7, T_K);  // nu, m^2/s
+    case FluidKind::Constant: return constant_viscosity_pa_s;
   }
-  throw std::logic_error("egm::Fluid::viscosity_pa_s: unknown FluidKind");
+  throw std::logic_error("egm::Fluid::viscosity_temperature_part: unknown FluidKind");
+}
+
+double Fluid::viscosity_from_parts(double p_abs_pa, double rho_kg_per_m3, double temperature_part) const {
+  if (!std::isfinite(p_abs_pa)) [[unlikely]]
+    throw_invalid_state(p_abs_pa, std::numeric_limits<double>::quiet_NaN(), "viscosity_from_parts");
+  switch (kind) {
+    case FluidKind::IsoVG46:  // mu = rho nu(T) exp(alpha p_g) (Barus)
+      return rho_kg_per_m3 * temperature_part * std::exp(kOilBarusAlpha_per_Pa * gauge_pressure(p_abs_pa));
+    case FluidKind::JetA:
+      return rho_kg_per_m3 * temperature_part * std::exp(kJetBarusAlpha_per_Pa * gauge_pressure(p_abs_pa));
+    case FluidKind::Water:
+    case FluidKind::Constant: return temperature_part;
+  }
+  throw std::logic_error("egm::Fluid::viscosity_from_parts: unknown FluidKind");
+}
+
+double Fluid::viscosity_pa_s(double p_abs_pa, double T_K) const {
+  check_state(p_abs_pa, T_K, "viscosity_pa_s");
+  const double part = viscosity_temperature_part(T_K);
+  const bool needs_density = kind == FluidKind::IsoVG46 || kind == FluidKind::JetA;
+  return viscosity_from_parts(p_abs_pa, needs_density ? density_kg_per_m3(p_abs_pa, T_K) : 0.0, part);
 }
 
 double Fluid::compressibility_per_pa(double p_abs_pa, double T_K) const {

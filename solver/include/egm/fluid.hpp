@@ -46,6 +46,14 @@ struct Fluid {
 
   double density_kg_per_m3(double p_abs_pa, double T_K) const;
   double viscosity_pa_s(double p_abs_pa, double T_K) const;
+  // The viscosity law in two parts, for callers that evaluate it at many
+  // pressures on a temperature field that holds still (the film's output
+  // viscosity, once per solve and cell): the temperature part is the dear
+  // one (the Walther law's double power). Bit for bit,
+  //   viscosity_pa_s(p, T) == viscosity_from_parts(p, density_kg_per_m3(p, T),
+  //                                                viscosity_temperature_part(T)).
+  double viscosity_temperature_part(double T_K) const;
+  double viscosity_from_parts(double p_abs_pa, double rho_kg_per_m3, double temperature_part) const;
   // Isothermal compressibility (1/rho) d rho/dp at (p, T), 1/Pa.
   double compressibility_per_pa(double p_abs_pa, double T_K) const;
 };
