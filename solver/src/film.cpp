@@ -865,6 +865,121 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const int* perm = static_cast<const int*>(F->Perm);
     for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
   };
+  // The Schur solve below on the simplicial LDL' factor itself (P J_FF P' =
+  // L D L'), with one full solve instead of two: z = D^-1 L^-1 P r_F once;
+  // J_CF y needs y only at the film cells next to the cavity, which a partial
+  // backward substitution (the needed rows of the Schur products) gives; and
+  // the full-film part J_FF^-1 (r_F - J_FC d_K) is the backward substitution
+  // of z less D^-1 L^-1 P J_FC d_K, a forward substitution from J_FC's few
+  // rows (their reach only). Width: the columns (1), or 0 for b.cols().
+  std::vector<double> ldl_z, ldl_v, ldl_s;  // nu x m, row-major (ldl_s kept zero between uses)
+  auto schur_solve_ldl = [&]<int Width, class B, class Out>(const B& b, Out& out) {
+    const int m = Width > 0 ? Width : static_cast<int>(b.cols());
+    cholmod_factor* F = chol.factor();
+    const int* Lp = static_cast<const int*>(F->p);
+    const int* Li = static_cast<const int*>(F->i);
+    const int* Lnz = static_cast<const int*>(F->nz);
+    const double* Lx = static_cast<const double*>(F->x);
+    const std::size_t len = static_cast<std::size_t>(nu) * m;
+    ldl_z.assign(len, 0.0);
+    if (ldl_v.size() < len) ldl_v.resize(len);
+    if (ldl_s.size() < len) ldl_s.assign(len, 0.0);
+    double* z = ldl_z.data();
+    for (int u = 0; u < nu; ++u)
+      if (cidx[u] < 0)
+        for (int k = 0; k < m; ++k) z[static_cast<std::size_t>(pinv[u]) * m + k] = b(u, k);
+    for (int j = 0; j < nu; ++j) {  // L z = P r_F
+      const double* zj = z + static_cast<std::size_t>(j) * m;
+      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+        double* zi = z + static_cast<std::size_t>(Li[q]) * m;
+        const double l = Lx[q];
+        for (int k = 0; k < m; ++k) zi[k] -= l * zj[k];
+      }
+    }
+    for (int j = 0; j < nu; ++j) {
+      const double d = Lx[Lp[j]];
+      for (int k = 0; k < m; ++k) z[static_cast<std::size_t>(j) * m + k] /= d;
+    }
+    // y = J_FF^-1 r_F on the needed rows: L' v = z there
+    double* v = ldl_v.data();
+    for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {
+      const int j = *jt;
+      double* vj = v + static_cast<std::size_t>(j) * m;
+      const double* zj = z + static_cast<std::size_t>(j) * m;
+      for (int k = 0; k < m; ++k) vj[k] = zj[k];
+      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+        const double* vi = v + static_cast<std::size_t>(Li[q]) * m;
+        const double l = Lx[q];
+        for (int k = 0; k < m; ++k) vj[k] -= l * vi[k];
+      }
+    }
+    // r_C - J_CF y
+    Eigen::MatrixXd rc(nc, m);
+    for (int k = 0; k < nc; ++k)
+      for (int c = 0; c < m; ++c) rc(k, c) = b(cav_cells[k], c);
+    for (int col = 0; col < JCF.outerSize(); ++col)
+      for (SpMat::InnerIterator itc(JCF, col); itc; ++itc) {
+        const double* vr = v + static_cast<std::size_t>(pinv[col]) * m;
+        for (int c = 0; c < m; ++c) rc(itc.row(), c) -= itc.value() * vr[c];
+      }
+    Eigen::MatrixXd dC;
+    if (cc_upwind) {
+      cc_solve(rc);
+      Eigen::MatrixXd ez(static_cast<Eigen::Index>(K.size()), m);
+      for (std::size_t k = 0; k < K.size(); ++k) ez.row(static_cast<Eigen::Index>(k)) = rc.row(cidx[K[k]]);
+      dC = rc;
+      dC += wood_G * wood_lu.solve(ez);
+    } else {
+      dC = slu.solve(rc);
+    }
+    // z -= D^-1 L^-1 P J_FC d_K, from J_FC's rows through their reach
+    double* sv = ldl_s.data();
+    if (touched.size() != static_cast<std::size_t>(nu)) touched.assign(nu, 0);
+    int j0 = nu;
+    touched_list.clear();
+    for (std::size_t k = 0; k < K.size(); ++k)
+      for (SpMat::InnerIterator itb(JFC, static_cast<Eigen::Index>(k)); itb; ++itb) {
+        const int j = pinv[itb.row()];
+        const int r = cidx[K[k]];
+        for (int c = 0; c < m; ++c) sv[static_cast<std::size_t>(j) * m + c] += itb.value() * dC(r, c);
+        if (!touched[j]) { touched[j] = 1; touched_list.push_back(j); }
+        j0 = std::min(j0, j);
+      }
+    for (int j = j0; j < nu; ++j) {
+      if (!touched[j]) continue;
+      const double* sj = sv + static_cast<std::size_t>(j) * m;
+      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+        double* si = sv + static_cast<std::size_t>(Li[q]) * m;
+        const double l = Lx[q];
+        for (int k = 0; k < m; ++k) si[k] -= l * sj[k];
+        if (!touched[Li[q]]) { touched[Li[q]] = 1; touched_list.push_back(Li[q]); }
+      }
+    }
+    for (int j : touched_list) {
+      const double d = Lx[Lp[j]];
+      double* sj = sv + static_cast<std::size_t>(j) * m;
+      double* zj = z + static_cast<std::size_t>(j) * m;
+      for (int k = 0; k < m; ++k) { zj[k] -= sj[k] / d; sj[k] = 0; }
+      touched[j] = 0;
+    }
+    for (int j = nu - 1; j >= 0; --j) {  // L' x = z, in place
+      double* zj = z + static_cast<std::size_t>(j) * m;
+      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+        const double* zi = z + static_cast<std::size_t>(Li[q]) * m;
+        const double l = Lx[q];
+        for (int k = 0; k < m; ++k) zj[k] -= l * zi[k];
+      }
+    }
+    out.resize(nu, m);
+    for (int u = 0; u < nu; ++u) {
+      if (cidx[u] >= 0) {
+        for (int c = 0; c < m; ++c) out(u, c) = dC(cidx[u], c);
+      } else {
+        const double* xs = z + static_cast<std::size_t>(pinv[u]) * m;
+        for (int c = 0; c < m; ++c) out(u, c) = xs[c];
+      }
+    }
+  };
   // J out = b with the kept factorisations of the current cavity set (b a
   // vector, or a matrix of right-hand sides solved together)
   auto kept_solve = [&](const auto& b_in, auto& out) {
@@ -872,6 +987,11 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const Mat& b = b_in;  // (an expression evaluated once)
     const Eigen::Index m = b.cols();
     if (kept == Kept::Lu) { out = lu.solve(b); return; }
+    if (kept == Kept::Schur && !K.empty() && chol.modifiable()) {
+      if (m == 1) schur_solve_ldl.template operator()<1>(b, out);
+      else schur_solve_ldl.template operator()<0>(b, out);
+      return;
+    }
     Mat rF = b;
     for (int u : cav_cells) rF.row(u).setZero();
     const Mat y = chol.solve(rF);
