@@ -59,6 +59,38 @@ BENCHMARK(BM_FullEvaluation)
     ->Args({0, 1, 200, 2000})->Args({1, 1, 200, 2000})
     ->ArgNames({"thermal", "jfo", "bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
 
+// The default model's evaluation as a study's thread runs it: after another
+// design on the same thread (the HP balance area 1 % larger, evaluated
+// untimed), so that the per-thread caches of the film's matrix patterns
+// (orderings and symbolic analyses) are warm, while everything that depends
+// on the design's state (films, temperatures) is new. Case 1B, thermal, JFO.
+void BM_FullEvaluationAfterAnotherDesign(benchmark::State& st) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  egm::Design other = d;
+  other.bushing.balance.hp_area_m2 *= 1.01;
+  egm::ModelOptions o;
+  o.thermal = true;
+  o.film.cavitation = egm::CavitationModel::MassConserving;
+  const egm::OperatingCondition op = op_at(100, 1000);
+  egm::Result r;
+  for (auto _ : st) {
+    st.PauseTiming();
+    const egm::Result warm = egm::evaluate(other, op, o);
+    benchmark::DoNotOptimize(warm.metrics.total_power_w);
+    st.ResumeTiming();
+    r = egm::evaluate(d, op, o);
+    const double power = r.metrics.total_power_w;
+    benchmark::DoNotOptimize(power);
+  }
+  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
+  st.counters["periods"] = r.periods;
+  st.counters["film_solves"] = r.film_solves;
+  st.counters["P_W"] = r.metrics.total_power_w;
+  st.counters["peak_rss_MB"] = peak_rss_mb();
+}
+BENCHMARK(BM_FullEvaluationAfterAnotherDesign)->Unit(benchmark::kSecond)->Iterations(1);
+
 // Case 1B's FE influence matrices at the default resolution, from the cache
 // (the first run builds them, outside the timing); null after a skip.
 std::shared_ptr<const egm::DeformationModel> case1b_deformation(benchmark::State& st, const egm::Design& d) {

@@ -556,7 +556,7 @@ struct Discretization {
   std::vector<BoundaryFace> bnd;
   std::vector<double> squeeze;       // per unknown: phi_c dh/dt A (m^3/s), times rho gives mass rate
   std::vector<double> area;          // per unknown: the cell's film area (FilmProblem::film_area, m^2)
-  // per cell, with a temperature field (FilmProblem::temperature_k_cell):
+  // per unknown, with a temperature field (FilmProblem::temperature_k_cell):
   // the Poiseuille conductance's temperature factor and the viscosity law's
   // temperature part (Fluid::viscosity_temperature_part); null without one
   std::shared_ptr<const struct TemperatureFactors> temperature;
@@ -610,8 +610,9 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   const bool per_cell_T = !pr.temperature_k_cell.empty();
   const double T_ref = pr.temperature_k;
   const double s_ref = per_cell_T ? pr.fluid.density_kg_per_m3(kAtmosphere_Pa, T_ref) / pr.fluid.viscosity_pa_s(kAtmosphere_Pa, T_ref) : 1.0;
-  // The factors depend on the fluid and the temperature field alone, which the
-  // march holds for a period of many solves: kept per thread by a hash of both.
+  // The factors depend on the fluid, the temperature field and the film cells
+  // alone, which the march holds for a period of many solves: kept per thread
+  // by a hash of the three.
   std::shared_ptr<TemperatureFactors> tfs;
   const std::vector<double>* tf = nullptr;
   if (per_cell_T) {
@@ -622,28 +623,31 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
                      f.constant_reference_pressure_pa})
       key.mix(v);
     for (double v : pr.temperature_k_cell) key.mix(v);
+    for (int c : D.cell_of) key.mix(static_cast<std::uint64_t>(c));
     tfs = per_thread_cached<TemperatureFactors>(key.value);
-    if (tfs->conductance.size() != static_cast<std::size_t>(n)) {
-      tfs->conductance.assign(n, 1.0);
-      tfs->viscosity_part.resize(n);
-      for (int c = 0; c < n; ++c) {  // (every cell: a function of the field alone)
-        const double Tc = pr.temperature_k_cell[c];
+    const std::size_t nu = D.cell_of.size();
+    if (tfs->conductance.size() != nu) {
+      tfs->conductance.assign(nu, 1.0);
+      tfs->viscosity_part.resize(nu);
+      for (std::size_t u = 0; u < nu; ++u) {
+        const double Tc = pr.temperature_k_cell[D.cell_of[u]];
         const double part = f.viscosity_temperature_part(Tc), rho = f.density_kg_per_m3(kAtmosphere_Pa, Tc);
-        tfs->viscosity_part[c] = part;
+        tfs->viscosity_part[u] = part;
         // (= density / viscosity_pa_s at one atmosphere, bit for bit)
-        if (Tc != T_ref) tfs->conductance[c] = rho / f.viscosity_from_parts(kAtmosphere_Pa, rho, part) / s_ref;
+        if (Tc != T_ref) tfs->conductance[u] = rho / f.viscosity_from_parts(kAtmosphere_Pa, rho, part) / s_ref;
       }
     }
     tf = &tfs->conductance;
     D.temperature = tfs;
   }
-  for (int c : D.cell_of) {
+  for (std::size_t u = 0; u < D.cell_of.size(); ++u) {
+    const int c = D.cell_of[u];
     const double h = std::max(pr.h_m[c], floor);
     CellCoef& k = D.coef[c];
     k = coef_at(h, pr.h_m[c] > floor);  // (the derivatives for the gap sensitivities)
     if (tf) {
-      k.k *= (*tf)[c];
-      k.dk *= (*tf)[c];
+      k.k *= (*tf)[u];
+      k.dk *= (*tf)[u];
     }
   }
   auto u_xi = [&](int c) { return pr.u_xi_m_per_s.empty() ? 0.0 : pr.u_xi_m_per_s[c]; };
@@ -871,7 +875,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
   // backward substitution (the needed rows of the Schur products) gives; and
   // the full-film part J_FF^-1 (r_F - J_FC d_K) is the backward substitution
   // of z less D^-1 L^-1 P J_FC d_K, a forward substitution from J_FC's few
-  // rows (their reach only). Width: the columns (1), or 0 for b.cols().
+  // rows (their reach only). Width: the columns (1 or 6), or 0 for b.cols().
   std::vector<double> ldl_z, ldl_v, ldl_s;  // nu x m, row-major (ldl_s kept zero between uses)
   auto schur_solve_ldl = [&]<int Width, class B, class Out>(const B& b, Out& out) {
     const int m = Width > 0 ? Width : static_cast<int>(b.cols());
@@ -988,7 +992,8 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const Eigen::Index m = b.cols();
     if (kept == Kept::Lu) { out = lu.solve(b); return; }
     if (kept == Kept::Schur && !K.empty() && chol.modifiable()) {
-      if (m == 1) schur_solve_ldl.template operator()<1>(b, out);
+      if (m == 1) schur_solve_ldl.template operator()<1>(b, out);  // a Newton step
+      else if (m == 6) schur_solve_ldl.template operator()<6>(b, out);  // the responses to three squeeze and three gap modes
       else schur_solve_ldl.template operator()<0>(b, out);
       return;
     }
@@ -1823,17 +1828,24 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
   {
     // (a patch's cells share its pressure and temperature: the laws are
     // evaluated once per run of cells in the same state)
-    // (the viscosity law's temperature part: the discretisation's, per cell
-    // with a temperature field)
+    // (the viscosity law's temperature part: the discretisation's for the
+    // film cells with a temperature field, else once per temperature)
     const std::vector<double>* part = D.temperature ? &D.temperature->viscosity_part : nullptr;
-    const double part_uniform = part ? 0.0 : pr.fluid.viscosity_temperature_part(pr.temperature_k);
     double last_p = std::numeric_limits<double>::quiet_NaN(), last_T = last_p, rho_c = 0, mu_c = 0;
+    double part_T = last_p, part_at_T = 0;
     for (int c = 0; c < G.cells(); ++c) {
       const double p = std::max(S.p_pa[c], 0.0);
       const double Tc = pr.cell_temperature_k(c);
       if (!(p == last_p && Tc == last_T)) {
         rho_c = pr.fluid.density_kg_per_m3(p, Tc);
-        mu_c = pr.fluid.viscosity_from_parts(p, rho_c, part ? (*part)[c] : part_uniform);
+        double part_c;
+        if (part && D.unknown[c] >= 0) {
+          part_c = (*part)[D.unknown[c]];
+        } else {
+          if (!(Tc == part_T)) { part_at_T = pr.fluid.viscosity_temperature_part(Tc); part_T = Tc; }
+          part_c = part_at_T;
+        }
+        mu_c = pr.fluid.viscosity_from_parts(p, rho_c, part_c);
         last_p = p;
         last_T = Tc;
       }
