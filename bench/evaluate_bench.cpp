@@ -11,6 +11,7 @@
 #include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
 #include "egm/fixed_gap.hpp"
+#include "egmopt/huge_pages.hpp"
 
 namespace {
 
@@ -18,6 +19,12 @@ double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0;
+}
+// page faults so far (thousands): first touches of the heap, ~37k with 4 KB pages
+double minor_faults_k() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_minflt) / 1000.0;
 }
 
 egm::OperatingCondition op_at(double bar, double rpm) {
@@ -53,6 +60,7 @@ void BM_FullEvaluation(benchmark::State& st) {
   st.counters["Tmean_C"] = o.thermal ? m.mean_film_temperature_k - 273.15 : 0.0;
   st.counters["balance"] = m.heat_balance_error;
   st.counters["peak_rss_MB"] = peak_rss_mb();
+  st.counters["faults_k"] = minor_faults_k();
 }
 BENCHMARK(BM_FullEvaluation)
     ->Args({0, 0, 100, 1000})->Args({1, 0, 100, 1000})->Args({0, 1, 100, 1000})->Args({1, 1, 100, 1000})
@@ -212,4 +220,13 @@ BENCHMARK(BM_CavitatingFilm)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// As the command line (egmopt): restarted with transparent huge pages for
+// the heap (egmopt/huge_pages.hpp; EGM_HUGE_PAGES=0 to measure without).
+int main(int argc, char** argv) {
+  egmopt::restart_with_huge_pages(argv);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -7,11 +7,13 @@
 
 #include "egm/input_error.hpp"
 #include "egmopt/commands.hpp"
+#include "egmopt/huge_pages.hpp"
 #include "egmopt/study.hpp"
 #include "egmopt/sweep.hpp"
 
 
 int main(int argc, char** argv) {
+  egmopt::restart_with_huge_pages(argv);  // (returns at once when it does not apply)
   CLI::App app{"egmopt - lateral lubricating interface of external gear machines: evaluate and optimize"};
   app.require_subcommand(1);
 
