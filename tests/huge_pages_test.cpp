@@ -21,6 +21,9 @@ constexpr int kNotRestarted = 3;  // the child's exit code when the call returne
 // if the tunable is set.
 TEST(HugePages, Probe) {
   if (!std::getenv("EGM_HUGE_PAGES_PROBE")) GTEST_SKIP() << "runs only in the restart test's child";
+  // the argument list survived: the filter left this test alone
+  EXPECT_EQ(::testing::UnitTest::GetInstance()->test_to_run_count(), 1);
+  EXPECT_NE(std::getenv("EGM_HUGE_PAGES_RESTARTED"), nullptr);
   const char* t = std::getenv("GLIBC_TUNABLES");
   ASSERT_NE(t, nullptr);
   EXPECT_NE(std::string(t).find("glibc.malloc.hugetlb=1"), std::string::npos) << t;
@@ -35,11 +38,15 @@ bool kernel_offers_thp() {
 
 // Forks; the child sets the environment, then calls restart_with_huge_pages
 // with argv re-running only the probe. Returns the child's exit code.
-int run_child(const char* huge_pages_env) {
+int run_child(const char* huge_pages_env, bool restarted_before = false) {
   const pid_t pid = fork();
   if (pid == 0) {
     setenv("GLIBC_TUNABLES", "glibc.malloc.check=0", 1);
     setenv("EGM_HUGE_PAGES_PROBE", "1", 1);
+    if (restarted_before) setenv("EGM_HUGE_PAGES_RESTARTED", "1", 1);
+    else unsetenv("EGM_HUGE_PAGES_RESTARTED");
+    unsetenv("GTEST_TOTAL_SHARDS");  // (a shard of the probe's filter could run nothing)
+    unsetenv("GTEST_SHARD_INDEX");
     if (huge_pages_env) setenv("EGM_HUGE_PAGES", huge_pages_env, 1);
     else unsetenv("EGM_HUGE_PAGES");
     char self[] = "huge_pages_test";
@@ -64,6 +71,13 @@ TEST(HugePages, RestartsWithTheTunableAddedToTheUsers) {
 TEST(HugePages, OffWithTheEnvironmentSwitch) {
   if (std::getenv("EGM_HUGE_PAGES_PROBE")) GTEST_SKIP();
   EXPECT_EQ(run_child("0"), kNotRestarted);
+}
+
+// The restarted image never restarts again (its marker, not the tunable,
+// stops it: glibc may erase the tunable).
+TEST(HugePages, RestartsOnlyOnce) {
+  if (std::getenv("EGM_HUGE_PAGES_PROBE")) GTEST_SKIP();
+  EXPECT_EQ(run_child(nullptr, true), kNotRestarted);
 }
 
 }  // namespace

@@ -627,15 +627,18 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
     tfs = per_thread_cached<TemperatureFactors>(key.value);
     const std::size_t nu = D.cell_of.size();
     if (tfs->conductance.size() != nu) {
-      tfs->conductance.assign(nu, 1.0);
-      tfs->viscosity_part.resize(nu);
+      // (filled aside and moved in at the end: a law that throws part way,
+      // e.g. water below its Vogel temperature, leaves the entry empty)
+      std::vector<double> conductance(nu, 1.0), viscosity_part(nu);
       for (std::size_t u = 0; u < nu; ++u) {
         const double Tc = pr.temperature_k_cell[D.cell_of[u]];
         const double part = f.viscosity_temperature_part(Tc), rho = f.density_kg_per_m3(kAtmosphere_Pa, Tc);
-        tfs->viscosity_part[u] = part;
+        viscosity_part[u] = part;
         // (= density / viscosity_pa_s at one atmosphere, bit for bit)
-        if (Tc != T_ref) tfs->conductance[u] = rho / f.viscosity_from_parts(kAtmosphere_Pa, rho, part) / s_ref;
+        if (Tc != T_ref) conductance[u] = rho / f.viscosity_from_parts(kAtmosphere_Pa, rho, part) / s_ref;
       }
+      tfs->viscosity_part = std::move(viscosity_part);
+      tfs->conductance = std::move(conductance);
     }
     tf = &tfs->conductance;
     D.temperature = tfs;

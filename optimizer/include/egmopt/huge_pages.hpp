@@ -10,10 +10,13 @@
 // program starts itself again with the tunable added to GLIBC_TUNABLES (execv
 // of /proc/self/exe: the same process, arguments and environment).
 //
-// Returns without doing anything where that does not apply: the tunable is
-// already set (by an earlier start, or by the user), EGM_HUGE_PAGES=0, the
-// kernel offers no transparent huge pages ("never"), not Linux/glibc, or
-// under valgrind; and, with 4 KB pages, if the execv fails.
+// The restarted image carries EGM_HUGE_PAGES_RESTARTED=1 and never restarts.
+// Returns without doing anything where that does not apply: restarted
+// already, the tunable set by the user, EGM_HUGE_PAGES=0, the kernel offers
+// no transparent huge pages ("never"), secure execution (setuid, file
+// capabilities: glibc erases the tunable), started through the dynamic
+// loader, not Linux/glibc, or under valgrind; and, with 4 KB pages, if the
+// execv fails.
 namespace egmopt {
 void restart_with_huge_pages(char** argv);
 }  // namespace egmopt
