@@ -27,6 +27,18 @@ double minor_faults_k() {
   return static_cast<double>(u.ru_minflt) / 1000.0;
 }
 
+// Skipped unless the evaluation converged; the counters every timed
+// evaluation reports.
+void report_evaluation(benchmark::State& st, const egm::Result& r) {
+  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
+  st.counters["periods"] = r.periods;
+  st.counters["film_solves"] = r.film_solves;
+  st.counters["P_W"] = r.metrics.total_power_w;
+  st.counters["hmin_um"] = r.metrics.h_min_m * 1e6;
+  st.counters["peak_rss_MB"] = peak_rss_mb();
+  st.counters["faults_k"] = minor_faults_k();
+}
+
 egm::OperatingCondition op_at(double bar, double rpm) {
   egm::OperatingCondition op;
   op.outlet_pressure_pa = egm::kAtmosphere_Pa + bar * 1e5;
@@ -91,11 +103,7 @@ void BM_FullEvaluationAfterAnotherDesign(benchmark::State& st) {
     const double power = r.metrics.total_power_w;
     benchmark::DoNotOptimize(power);
   }
-  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
-  st.counters["periods"] = r.periods;
-  st.counters["film_solves"] = r.film_solves;
-  st.counters["P_W"] = r.metrics.total_power_w;
-  st.counters["peak_rss_MB"] = peak_rss_mb();
+  report_evaluation(st, r);
 }
 BENCHMARK(BM_FullEvaluationAfterAnotherDesign)->Unit(benchmark::kSecond)->Iterations(1);
 
@@ -118,12 +126,7 @@ egm::Result timed_evaluation(benchmark::State& st, const egm::Design& d, const e
     const double power = r.metrics.total_power_w;
     benchmark::DoNotOptimize(power);
   }
-  if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
-  st.counters["periods"] = r.periods;
-  st.counters["film_solves"] = r.film_solves;
-  st.counters["P_W"] = r.metrics.total_power_w;
-  st.counters["hmin_um"] = r.metrics.h_min_m * 1e6;
-  st.counters["peak_rss_MB"] = peak_rss_mb();
+  report_evaluation(st, r);
   return r;
 }
 // The same at (range(0) bar, range(1) rpm): the deformation benchmarks.

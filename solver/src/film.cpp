@@ -526,6 +526,32 @@ void set_from_ordered_triplets(SpMat& M, Eigen::Index rows, Eigen::Index cols,
   if (!ordered) throw std::logic_error("set_from_ordered_triplets: triplets out of storage order");
 }
 
+// The forward substitution L z = s on a simplicial LDL' factor (unit L, by
+// columns; the diagonal entry first) for a sparse s of `w` columns (z: n x w,
+// row-major, holding s): only the rows s reaches, from row j0 (the first of
+// s). touched marks the rows written (s's on entry) and touched_list lists
+// them; the caller clears both. Width: w at compile time, or 0 for w.
+template <int Width>
+void forward_from_reach(const cholmod_factor* F, int j0, int w_runtime, double* z, std::vector<char>& touched,
+                        std::vector<int>& touched_list) {
+  const int* Lp = static_cast<const int*>(F->p);
+  const int* Li = static_cast<const int*>(F->i);
+  const int* Lnz = static_cast<const int*>(F->nz);
+  const double* Lx = static_cast<const double*>(F->x);
+  const int w = Width > 0 ? Width : w_runtime;
+  const int n = static_cast<int>(F->n);
+  for (int j = j0; j < n; ++j) {
+    if (!touched[j]) continue;
+    const double* zj = z + static_cast<std::size_t>(j) * w;
+    for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
+      double* zi = z + static_cast<std::size_t>(Li[q]) * w;
+      const double l = Lx[q];
+      for (int k = 0; k < w; ++k) zi[k] -= l * zj[k];
+      if (!touched[Li[q]]) { touched[Li[q]] = 1; touched_list.push_back(Li[q]); }
+    }
+  }
+}
+
 std::unique_ptr<LinearSolver> make_solver(const FilmOptions& o) {
   switch (o.linear_solver) {
     case LinearSolverKind::Cholmod: return std::make_unique<CholmodSolver>();
@@ -952,16 +978,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         if (!touched[j]) { touched[j] = 1; touched_list.push_back(j); }
         j0 = std::min(j0, j);
       }
-    for (int j = j0; j < nu; ++j) {
-      if (!touched[j]) continue;
-      const double* sj = sv + static_cast<std::size_t>(j) * m;
-      for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
-        double* si = sv + static_cast<std::size_t>(Li[q]) * m;
-        const double l = Lx[q];
-        for (int k = 0; k < m; ++k) si[k] -= l * sj[k];
-        if (!touched[Li[q]]) { touched[Li[q]] = 1; touched_list.push_back(Li[q]); }
-      }
-    }
+    forward_from_reach<Width>(F, j0, m, sv, touched, touched_list);
     for (int j : touched_list) {
       const double d = Lx[Lp[j]];
       double* sj = sv + static_cast<std::size_t>(j) * m;
@@ -1217,16 +1234,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
                   if (!touched[j]) { touched[j] = 1; touched_list.push_back(j); }
                   j0 = std::min(j0, j);
                 }
-              for (int j = j0; j < nu; ++j) {  // L Z = P B
-                if (!touched[j]) continue;
-                const double* zj = w + static_cast<std::size_t>(j) * Width;
-                for (int q = Lp[j] + 1; q < Lp[j] + Lnz[j]; ++q) {
-                  double* zi = w + static_cast<std::size_t>(Li[q]) * Width;
-                  const double l = Lx[q];
-                  for (int k = 0; k < Width; ++k) zi[k] -= l * zj[k];
-                  if (!touched[Li[q]]) { touched[Li[q]] = 1; touched_list.push_back(Li[q]); }
-                }
-              }
+              forward_from_reach<Width>(F, j0, Width, w, touched, touched_list);  // L Z = P B
               for (auto jt = need_list.rbegin(); jt != need_list.rend(); ++jt) {  // L' W = D^-1 Z, needed rows
                 const int j = *jt;
                 double v[Width];
