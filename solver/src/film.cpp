@@ -898,6 +898,21 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     const int* perm = static_cast<const int*>(F->Perm);
     for (int k = 0; k < nu; ++k) pinv[perm[k]] = k;
   };
+  // The cavity part of a Schur step: d_C = S^-1 rc, S = J_CC - J_CF J_FF^-1
+  // J_FC (by the Woodbury formula where J_CC is upwind-triangular, else by
+  // the sparse LU of S); rc is overwritten.
+  auto schur_cavity_solve = [&](auto& rc) {
+    using Mat = std::decay_t<decltype(rc)>;
+    if (!cc_upwind) return Mat(slu.solve(rc));
+    cc_solve(rc);
+    Mat dC = rc;
+    if (!K.empty()) {
+      Mat ez(static_cast<Eigen::Index>(K.size()), rc.cols());
+      for (std::size_t k = 0; k < K.size(); ++k) ez.row(static_cast<Eigen::Index>(k)) = rc.row(cidx[K[k]]);
+      dC += wood_G * wood_lu.solve(ez);
+    }
+    return dC;
+  };
   // The Schur solve below on the simplicial LDL' factor itself (P J_FF P' =
   // L D L'), with one full solve instead of two: z = D^-1 L^-1 P r_F once;
   // J_CF y needs y only at the film cells next to the cavity, which a partial
@@ -955,16 +970,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
         const double* vr = v + static_cast<std::size_t>(pinv[col]) * m;
         for (int c = 0; c < m; ++c) rc(itc.row(), c) -= itc.value() * vr[c];
       }
-    Eigen::MatrixXd dC;
-    if (cc_upwind) {
-      cc_solve(rc);
-      Eigen::MatrixXd ez(static_cast<Eigen::Index>(K.size()), m);
-      for (std::size_t k = 0; k < K.size(); ++k) ez.row(static_cast<Eigen::Index>(k)) = rc.row(cidx[K[k]]);
-      dC = rc;
-      dC += wood_G * wood_lu.solve(ez);
-    } else {
-      dC = slu.solve(rc);
-    }
+    const Eigen::MatrixXd dC = schur_cavity_solve(rc);
     // z -= D^-1 L^-1 P J_FC d_K, from J_FC's rows through their reach
     double* sv = ldl_s.data();
     if (touched.size() != static_cast<std::size_t>(nu)) touched.assign(nu, 0);
@@ -1024,16 +1030,7 @@ JfoResult solve_jfo(const FilmProblem& pr, const Discretization& D, const PsiTab
     Mat rc(nc, m);
     for (int k = 0; k < nc; ++k) rc.row(k) = b.row(cav_cells[k]);
     rc -= JCF * y;
-    Mat dC;
-    if (cc_upwind) {
-      cc_solve(rc);
-      Mat ez(static_cast<Eigen::Index>(K.size()), m);
-      for (std::size_t k = 0; k < K.size(); ++k) ez.row(static_cast<Eigen::Index>(k)) = rc.row(cidx[K[k]]);
-      dC = rc;
-      if (!K.empty()) dC += wood_G * wood_lu.solve(ez);
-    } else {
-      dC = slu.solve(rc);
-    }
+    const Mat dC = schur_cavity_solve(rc);
     if (!K.empty()) {  // the full-film part: J_FF dF = r_F - J_FC dC
       Mat dK(static_cast<Eigen::Index>(K.size()), m);
       for (std::size_t k = 0; k < K.size(); ++k) dK.row(static_cast<Eigen::Index>(k)) = dC.row(cidx[K[k]]);
