@@ -26,6 +26,31 @@ double GapGrid::cut_strip_area(int c, int side) const {
   const double f = boundary_fraction[4 * static_cast<std::size_t>(c) + side];
   return std::isnan(f) ? 0.0 : egm::cut_strip_area(grid, c, side, f);
 }
+GapClassifier::GapClassifier(const Design& d, const GearPair& pair, const GapGrid& gg)
+    : g_(pair.gear()), gg_(gg), grooves_(d.bushing.grooves), outline_(d.bushing.outline_m) {
+  // the grooves' bounding boxes: most points lie outside them, and the
+  // point-in-polygon test was most of the labelling's time
+  for (const Groove& gr : grooves_) gbox_.push_back(gr.polygon_m.bounds());
+  // gear frame -> bushing frame with its rotation's cosine and sine taken
+  // once (they were a third of the labelling's time)
+  cf_ = std::cos(gg.frame_angle_rad);
+  sf_ = std::sin(gg.frame_angle_rad);
+}
+
+int GapClassifier::at(double r, double t, Vec2 pb, int* groove_kind_mask) const {
+  int groove = -1;
+  for (std::size_t k = 0; k < grooves_.size(); ++k) {
+    if (gbox_[k].contains(pb) && grooves_[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
+  }
+  if (!g_.is_material(r, t)) {
+    if (groove >= 0 && groove_kind_mask) *groove_kind_mask = grooves_[groove].kind == GrooveKind::HP ? 1 : 2;
+    return gg_.space_patch(g_.space_index(t));
+  }
+  if (groove >= 0) return gg_.groove_patch(groove);
+  if (!outline_.contains(pb)) return gg_.uncovered_patch();
+  return GapGrid::kFilm;
+}
+
 namespace {
 // GapGrid::film_load_area_m2 and film_load_centre_bushing_m from the film
 // test of a gear-frame point (r, t): film corners of each cell plus the
@@ -116,7 +141,9 @@ void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
 }
 }  // namespace
 
-GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double phi, const GridOptions& opt) {
+namespace {
+// gg's identity and patch list (grid not set)
+GapGrid gap_grid_header(const Design& d, const GearPair& pair, int gear, double phi) {
   const Gear& g = pair.gear();
   GapGrid gg;
   gg.gear = gear;
@@ -124,8 +151,6 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
   gg.teeth = g.teeth();
   gg.centre_m = pair.centre(gear);
   gg.frame_angle_rad = pair.frame_angle(gear, phi);
-  gg.grid = StructuredGrid::polar(g.bore_radius(), g.tip_radius(), opt.n_r(), 0.0, 2 * kPi,
-                                  opt.n_theta(g.teeth()), true);
   gg.patches.push_back({"drain", PatchKind::Drain, 0});
   gg.patches.push_back({"tip", PatchKind::Tip, 0});
   for (int k = 0; k < g.teeth(); ++k)
@@ -135,37 +160,14 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
     gg.patches.push_back({"groove:" + grooves[k].name, PatchKind::Groove, static_cast<int>(k)});
   gg.patches.push_back({"uncovered", PatchKind::Uncovered, 0});
   gg.space_groove_mask.assign(g.teeth(), 0);
+  return gg;
+}
 
+// Every cell's label (from its centre), the tooth spaces' groove masks, and
+// where two labels meet the boundary's position (GapGrid::boundary_fraction).
+void label_cells(const GearPair& pair, const GapClassifier& classify, GapGrid& gg) {
+  const Gear& g = pair.gear();
   const StructuredGrid& G = gg.grid;
-  // the grooves' bounding boxes: most points lie outside them, and the
-  // point-in-polygon test was most of this function's time
-  std::vector<Bounds> gbox;
-  for (const Groove& gr : grooves) gbox.push_back(gr.polygon_m.bounds());
-  // the outline's 360 edges, bucketed (the same test, a few edges a point)
-  const PolygonIndex outline(d.bushing.outline_m);
-  // gear frame -> bushing frame (GearPair::to_bushing with its rotation's
-  // cosine and sine taken once: they were a third of this function's time)
-  const double frame = pair.frame_angle(gear, phi), cf = std::cos(frame), sf = std::sin(frame);
-  const Vec2 centre = pair.centre(gear);
-  auto to_bushing = [&](Vec2 q) { return Vec2{cf * q.x - sf * q.y, sf * q.x + cf * q.y} + centre; };
-  // Label of a gear-frame point (r, t), at pb in the bushing frame: tooth
-  // space, groove, uncovered or film.
-  auto classify_at = [&](double r, double t, Vec2 pb, int* groove_kind_mask) {
-    int groove = -1;
-    for (std::size_t k = 0; k < grooves.size(); ++k) {
-      if (gbox[k].contains(pb) && grooves[k].polygon_m.contains(pb)) { groove = static_cast<int>(k); break; }
-    }
-    if (!g.is_material(r, t)) {
-      if (groove >= 0 && groove_kind_mask) *groove_kind_mask = grooves[groove].kind == GrooveKind::HP ? 1 : 2;
-      return gg.space_patch(g.space_index(t));
-    }
-    if (groove >= 0) return gg.groove_patch(groove);
-    if (!outline.contains(pb)) return gg.uncovered_patch();
-    return GapGrid::kFilm;
-  };
-  auto classify = [&](double r, double t, int* groove_kind_mask) {
-    return classify_at(r, t, to_bushing({r * std::cos(t), r * std::sin(t)}), groove_kind_mask);
-  };
   gg.cell_patch.assign(G.cells(), GapGrid::kFilm);
   gg.centre_bushing_m.resize(G.cells());
   for (int j = 0; j < G.n_eta; ++j) {
@@ -173,9 +175,9 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
     for (int i = 0; i < G.n_xi(); ++i) {
       const double r = G.xi_c(i);
       const int idx = G.index(i, j);
-      gg.centre_bushing_m[idx] = to_bushing({r * ct, r * st});
+      gg.centre_bushing_m[idx] = classify.to_bushing({r * ct, r * st});
       int mask = 0;
-      gg.cell_patch[idx] = classify_at(r, t, gg.centre_bushing_m[idx], &mask);
+      gg.cell_patch[idx] = classify.at(r, t, gg.centre_bushing_m[idx], &mask);
       if (mask) gg.space_groove_mask[g.space_index(t)] |= mask;
     }
   }
@@ -184,30 +186,46 @@ GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double p
   // solver applies the patch pressure there (cut cells), and every area is
   // corrected by the strip between the shared face and the boundary.
   gg.boundary_fraction.assign(4 * static_cast<std::size_t>(G.cells()), std::numeric_limits<double>::quiet_NaN());
-  const int nx = G.n_xi(), ny = G.n_eta;
-  for (int j = 0; j < ny; ++j)
+  const int nx = G.n_xi();
+  for (int j = 0; j < G.n_eta; ++j)
     for (int i = 0; i < nx; ++i) {
       const int c = G.index(i, j);
       const int own = gg.cell_patch[c];
       const double r0 = G.xi_c(i), t0 = G.eta_c(j);
-      const int nb[4] = {i > 0 ? c - 1 : -1, i < nx - 1 ? c + 1 : -1, G.index(i, (j + ny - 1) % ny),
-                         G.index(i, (j + 1) % ny)};
-      const double dr[4] = {i > 0 ? G.xi_c(i - 1) - r0 : 0, i < nx - 1 ? G.xi_c(i + 1) - r0 : 0, 0, 0};
-      const double dt[4] = {0, 0, -G.d_eta(), G.d_eta()};
       for (int s = 1; s < 4; s += 2) {  // each face once (xi+ and eta+); the neighbour gets 1 - f
-        if (nb[s] < 0 || gg.cell_patch[nb[s]] == own) continue;
+        const int nb = G.neighbour(c, s);
+        if (nb < 0 || gg.cell_patch[nb] == own) continue;
+        const double dr = s == 1 ? G.xi_c(i + 1) - r0 : 0, dt = s == 3 ? G.d_eta() : 0;
         double lo = 0, hi = 1;  // own label at lo, the neighbour's at hi
         for (int it = 0; it < 14; ++it) {
           const double m = 0.5 * (lo + hi);
-          (classify(r0 + m * dr[s], t0 + m * dt[s], nullptr) == own ? lo : hi) = m;
+          (classify(r0 + m * dr, t0 + m * dt) == own ? lo : hi) = m;
         }
         const double f = std::clamp(0.5 * (lo + hi), 0.05, 0.95);
         gg.boundary_fraction[4 * static_cast<std::size_t>(c) + s] = f;
-        gg.boundary_fraction[4 * static_cast<std::size_t>(nb[s]) + (s - 1)] = 1 - f;
+        gg.boundary_fraction[4 * static_cast<std::size_t>(nb) + (s - 1)] = 1 - f;
       }
     }
-  film_load_areas(gg, [&](double r, double t) { return classify(r, t, nullptr) == GapGrid::kFilm; },
-                  to_bushing);
+}
+}  // namespace
+
+GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double phi, const GridOptions& opt) {
+  const Gear& g = pair.gear();
+  GapGrid gg = gap_grid_header(d, pair, gear, phi);
+  gg.grid = StructuredGrid::polar(g.bore_radius(), g.tip_radius(), opt.n_r(), 0.0, 2 * kPi,
+                                  opt.n_theta(g.teeth()), true);
+  const GapClassifier classify(d, pair, gg);
+  label_cells(pair, classify, gg);
+  film_load_areas(gg, [&](double r, double t) { return classify(r, t) == GapGrid::kFilm; },
+                  [&](Vec2 q) { return classify.to_bushing(q); });
+  return gg;
+}
+
+GapGrid build_gap_subgrid(const Design& d, const GearPair& pair, int gear, double phi, const StructuredGrid& sub) {
+  GapGrid gg = gap_grid_header(d, pair, gear, phi);
+  gg.grid = sub;
+  const GapClassifier classify(d, pair, gg);
+  label_cells(pair, classify, gg);
   return gg;
 }
 
@@ -250,6 +268,18 @@ double tooth_space_pressure(const Design& d, const GearPair& pair, int gear, dou
   return pin + (pout - pin) * (psi - m.seal_start_rad) / (m.seal_end_rad - m.seal_start_rad);
 }
 
+double tip_pressure(const GearPair& pair, const std::vector<double>& space_pa, double theta) {
+  const int z = pair.gear().teeth();
+  const double pitch = 2 * kPi / z;
+  const double half = pair.gear().half_thickness_angle(pair.gear().tip_radius());
+  const double t = wrap_2pi(theta);
+  const int tooth = static_cast<int>(std::lround(t / pitch)) % z;
+  const double rel = wrap_pi(t - tooth * pitch);  // in [-half, half] on the tip
+  const double w = std::clamp((rel + half) / (2 * half), 0.0, 1.0);
+  const double p_before = space_pa[(tooth - 1 + z) % z], p_after = space_pa[tooth];
+  return p_before + w * (p_after - p_before);
+}
+
 BoundaryPressures boundary_pressures(const Design& d, const GearPair& pair, const GapGrid& gg,
                                      const OperatingCondition& op) {
   BoundaryPressures bp;
@@ -268,19 +298,12 @@ BoundaryPressures boundary_pressures(const Design& d, const GearPair& pair, cons
   // Tip: linear in theta across tooth k's tip, from space k-1 (at theta_k - psi_R) to space k.
   const StructuredGrid& G = gg.grid;
   const int io = G.n_xi() - 1;
-  const double pitch = 2 * kPi / z;
-  const double half = pair.gear().half_thickness_angle(pair.gear().tip_radius());
   bp.tip_face_pa.assign(G.n_eta, std::numeric_limits<double>::quiet_NaN());
   double sum = 0;
   int n = 0;
   for (int j = 0; j < G.n_eta; ++j) {
     if (gg.cell_patch[G.index(io, j)] != GapGrid::kFilm) continue;
-    const double t = G.eta_c(j);
-    const int tooth = static_cast<int>(std::lround(t / pitch)) % z;
-    const double rel = wrap_pi(t - tooth * pitch);  // in [-half, half] on the tip
-    const double w = std::clamp((rel + half) / (2 * half), 0.0, 1.0);
-    const double p_before = space[(tooth - 1 + z) % z], p_after = space[tooth];
-    bp.tip_face_pa[j] = p_before + w * (p_after - p_before);
+    bp.tip_face_pa[j] = tip_pressure(pair, space, G.eta_c(j));
     sum += bp.tip_face_pa[j];
     ++n;
   }

@@ -3,6 +3,7 @@
 // the gear frame (r_s < r < R, full circle, periodic), each cell film or a
 // Dirichlet patch (tooth space, relief groove, uncovered); the boundary
 // pressures of the patches (PHYSICS.md §6); the film thickness (§2).
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -77,8 +78,36 @@ struct GapGrid {
   double cut_strip_area(int c, int side) const;
 };
 
+// Label of a gear-frame point of one gear at one shaft angle (gg's gear,
+// angle and patch ids): tooth space, groove, uncovered or film. gg's grid is
+// not used; the design and gg must outlive the classifier.
+class GapClassifier {
+ public:
+  GapClassifier(const Design& d, const GearPair& pair, const GapGrid& gg);
+  Vec2 to_bushing(Vec2 q) const { return Vec2{cf_ * q.x - sf_ * q.y, sf_ * q.x + cf_ * q.y} + gg_.centre_m; }
+  // at (r, t), which is pb in the bushing frame; *groove_kind_mask (if given)
+  // gets 1 (HP) or 2 (LP) for a tooth space under a groove
+  int at(double r, double t, Vec2 pb, int* groove_kind_mask) const;
+  int operator()(double r, double t) const {
+    return at(r, t, to_bushing({r * std::cos(t), r * std::sin(t)}), nullptr);
+  }
+
+ private:
+  const Gear& g_;
+  const GapGrid& gg_;
+  const std::vector<Groove>& grooves_;
+  std::vector<Bounds> gbox_;
+  PolygonIndex outline_;  // the outline's 360 edges, bucketed (a few edges a point)
+  double cf_ = 1, sf_ = 0;
+};
+
 GapGrid build_gap_grid(const Design& d, const GearPair& pair, int gear, double phi_rad,
                        const GridOptions& opt);
+// The same labels and boundary fractions on a polar grid `sub` of the gear
+// frame (part of the face, not periodic, or any other resolution); the film
+// load areas are left empty. For the mesh zone's local refinement (zoom.hpp).
+GapGrid build_gap_subgrid(const Design& d, const GearPair& pair, int gear, double phi_rad,
+                          const StructuredGrid& sub);
 
 // Exact areas (m^2) of one gear's lateral face at a shaft angle, from the
 // polygons (Boost.Geometry), for checking the grid: the face annulus
@@ -100,6 +129,9 @@ double tooth_space_pressure(const Design& d, const GearPair& pair, int gear, dou
 
 BoundaryPressures boundary_pressures(const Design& d, const GearPair& pair, const GapGrid& gg,
                                      const OperatingCondition& op);
+// The tip face's pressure at gear-frame angle theta (Pa): linear across tooth
+// k's tip from space k-1's pressure to space k's (space_pa per tooth space).
+double tip_pressure(const GearPair& pair, const std::vector<double>& space_pa, double theta);
 
 // Rigid position of the bushing (PHYSICS.md §0, Eq. 2.14): gaps at T0, T1, T2
 // and their rates.
