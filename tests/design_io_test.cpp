@@ -170,6 +170,16 @@ TEST(DesignIo, CommandLineExitsTwoAndRunsNothing) {
   EXPECT_EQ(WEXITSTATUS(rc2), 2);
   EXPECT_NE(egm_test::read_text(err.string()).find("unknown key 'sped_rpm'"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
+  // And an out-of-range option too, naming it and its range (full evaluation and fixed gap).
+  for (const char* gap : {"", " --fixed-gap-um 3,3,3"}) {
+    const std::string cmd3 = std::string(EGM_BINARY_DIR) + "/egmopt evaluate " + kDesigns +
+                             "case1b.toml --op pressure_bar=100,speed_rpm=1000 --zoom-min-cell-um 0" + gap +
+                             " --out " + out.string() + " 2> " + err.string() + " > /dev/null";
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd3.c_str())), 2) << gap;
+    EXPECT_NE(egm_test::read_text(err.string()).find("--zoom-min-cell-um: expected a length in [0.1, 1000] um"),
+              std::string::npos) << gap;
+    EXPECT_FALSE(fs::exists(out)) << gap;
+  }
 }
 
 // A newline echoed from the input (here inside a quoted string) is escaped:

@@ -105,9 +105,20 @@ TEST(Evaluate, CommandWritesSummaryHistoryAndMaps) {
   EXPECT_EQ(j["status"], "converged");
   EXPECT_GT(j["interface"]["shear_power_w"].get<double>(), 0);
   EXPECT_GT(j["gap"]["h_min_um"].get<double>(), 0);
-  // history: a header and one row per step of every period
+  // the leakage power with the mesh zones refined, and the face grid's alone
+  // (they differ: the zones hold the lands narrower than a cell)
+  const auto& zoom = j["leakage_power_zoom"];
+  EXPECT_TRUE(zoom["enabled"].get<bool>());
+  EXPECT_EQ(zoom["failed_gear_steps"].get<int>(), 0);
+  EXPECT_GT(zoom["levels"].get<int>(), 0);
+  EXPECT_NE(j["interface"]["leakage_power_w"].get<double>(), j["interface"]["leakage_power_face_grid_w"].get<double>());
+  // history: a header and one row per step of every period, the face grid's
+  // leakage power in the last column
   std::ifstream h(out / "history.csv");
-  int rows = -1;
+  std::string header;
+  std::getline(h, header);
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "leakage_power_face_grid_w");
+  int rows = 0;
   for (std::string line; std::getline(h, line);) ++rows;
   EXPECT_EQ(rows % 16, 0);
   EXPECT_GE(rows, 16);

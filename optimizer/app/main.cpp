@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   e->add_option("--max-step-iterations", ev.max_step_iterations, "Newton (and EHD) iterations of one implicit step before it is split")->default_val(12);
   e->add_flag("--quiet", ev.quiet, "no progress bar");
   e->add_flag("--isothermal", ev.isothermal, "switch the thermal model off (film at the inlet temperature); thermal is on by default");
+  e->add_flag("--no-zoom", ev.no_zoom, "leakage power from the face grid alone: no refinement of the mesh zones (see README, Accuracy)");
+  e->add_option("--zoom-min-cell-um", ev.zoom_min_cell_um, "smallest cell of the mesh zones' refinement (um): the cut-off of the lands' flow")->default_val(5.0);
   e->add_option("--linear-solver", ev.linear_solver, "cholmod | umfpack | cg")->default_val("cholmod");
   e->add_option("--cavitation", ev.cavitation, "jfo (mass-conserving) | swift-stieber | none")->default_val("jfo");
 

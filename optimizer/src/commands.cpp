@@ -148,6 +148,15 @@ static FixedGapSpec parse_fixed_gap(const std::string& spec) {
   return s;
 }
 
+static egm::ZoomOptions zoom_options(const EvaluateArgs& a) {
+  egm::ZoomOptions z;
+  z.enabled = !a.no_zoom;
+  if (!(a.zoom_min_cell_um >= 0.1 && a.zoom_min_cell_um <= 1000))
+    throw egm::InputError("--zoom-min-cell-um: expected a length in [0.1, 1000] um");
+  z.min_cell_m = a.zoom_min_cell_um * 1e-6;
+  return z;
+}
+
 static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, const egm::OperatingCondition& op,
                                std::ostream& out);
 
@@ -208,6 +217,12 @@ static void print_fixed_gap(const EvaluateArgs& a, const egm::Design& d, const e
   const auto& g1 = r.gears[1];
   row("drain leakage", g0.drain_leakage_m3_per_s, g1.drain_leakage_m3_per_s, 6e4, "l/min");
   row("leakage power", g0.leakage_power_w, g1.leakage_power_w, 1, "W");
+  if (opt.zoom.enabled) {
+    row("  face grid alone", g0.face_grid_leakage_power_w, g1.face_grid_leakage_power_w, 1, "W");
+    for (const auto* G : {&g0, &g1})
+      if (!G->zoom.ok) out << "  the mesh zones' refinement FAILED (" << (G == &g0 ? "drive" : "driven")
+                           << " gear): " << G->zoom.message << "; the face grid's value is kept\n";
+  }
   row("shear power", g0.shear_power_w, g1.shear_power_w, 1, "W");
   row("total power", g0.leakage_power_w + g0.shear_power_w, g1.leakage_power_w + g1.shear_power_w, 1, "W");
   row("viscous torque", g0.torque_nm, g1.torque_nm, 1, "N m");
@@ -246,6 +261,7 @@ int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
   if (a.refine < 0 || a.refine > 4) throw egm::InputError("--refine: expected an integer in [0, 4]");
   egm::FixedGapOptions opt;
   opt.grid.refine = a.refine;
+  opt.zoom = zoom_options(a);
   opt.film.flow_factors = !a.full_film;
   opt.contact = !(a.full_film || a.no_contact);
   opt.thermal = !a.isothermal;
@@ -313,6 +329,7 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
   if (a.refine < 0 || a.refine > 3) throw egm::InputError("--refine: expected an integer in [0, 3]");
   egm::ModelOptions o;
   o.grid.refine = a.refine;
+  o.zoom = zoom_options(a);
   o.film.flow_factors = !a.full_film;
   o.contact = !(a.full_film || a.no_contact);
   o.steps_per_period = a.steps_per_period;
@@ -375,6 +392,14 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 machine_torque, m.t_nd, m.torque_ideal_nm, machine_torque,
                 m.torque_gear_contact_nm, m.eta_hm);
   out << b;
+  if (o.zoom.enabled) {
+    std::snprintf(b, sizeof b,
+                  "leakage power      with the mesh zones refined down to %.3g um cells (%d levels, %d fine solves, %.2f s); "
+                  "the face grid alone: %.4g W%s\n",
+                  o.zoom.min_cell_m * 1e6, m.zoom_levels, m.zoom_fine_solves, m.zoom_time_s, m.face_grid_leakage_power_w,
+                  m.zoom_failures ? " (refinement FAILED at some steps: see the message)" : "");
+    out << b;
+  }
   if (o.deformation && o.elastic) {
     std::snprintf(b, sizeof b, "elastic deformation %.3f .. %.3f um over the film (bushing + gears, + opens the gap)\n",
                   m.elastic_deformation_min_m * 1e6, m.elastic_deformation_max_m * 1e6);

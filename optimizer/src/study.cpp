@@ -30,7 +30,8 @@ using nlohmann::json;
 std::string StudyModel::key() const {
   std::ostringstream s;
   s << "model=" << (mixed ? "mixed" : "full_film") << ";cavitation=" << cavitation << ";refine=" << refine
-    << ";steps=" << steps_per_period << ";periods=" << max_periods << ";accept_np=" << accept_not_periodic << ";thermal=" << thermal;
+    << ";steps=" << steps_per_period << ";periods=" << max_periods << ";accept_np=" << accept_not_periodic << ";thermal=" << thermal
+    << ";leakage_zoom=" << egm::ZoomOptions{}.min_cell_m * 1e6 << "um";  // (the mesh zones' refinement, egm/zoom.hpp)
   return s.str();
 }
 

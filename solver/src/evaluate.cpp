@@ -1149,6 +1149,9 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     std::vector<double> aitken_r;  // the last period's temperature changes (Aitken)
     bool thermal_frozen = false;
     std::vector<StepRecord> period;
+    // the period's solved films (gap A's two gears, then gap B's), kept for
+    // the mesh zones' refinement of the leakage power once the period is the last
+    std::vector<std::array<std::pair<FilmProblem, FilmSolution>, 4>> period_films;
     StepEval<N> E;
     // Phase 1: the period-averaged quasi-static equilibrium (rates zero) on a
     // quarter of the steps, by pseudo-transient continuation: backward-Euler
@@ -1350,6 +1353,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       res.periods = per + 1;
       const int march_version = thermal_version;  // the fields this period is marched with
       period.clear();
+      period_films.assign(o.zoom.enabled ? nsteps : 0, {});
       const double dt = M.dt();
       Vec hp = h_start;
       h = h_start;
@@ -1464,7 +1468,15 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         };
         FixedGapResult fr = summarize(E.problem, E.film);
         rec.drain_leakage_m3_per_s = fr.drain_leakage_m3_per_s;
-        rec.leakage_power_w = fr.leakage_power_w;
+        rec.leakage_power_w = rec.face_grid_leakage_power_w = fr.leakage_power_w;
+        // (copies: E's films are still the next step's warm start)
+        auto keep = [&](int slot, const FilmProblem& pr, const FilmSolution& sol) {
+          if (!o.zoom.enabled) return;
+          auto& kept = period_films[s][slot];
+          kept = {pr, sol};
+          keep_for_zoom(kept.first, kept.second);
+        };
+        for (int g = 0; g < 2; ++g) keep(g, E.problem[g], E.film[g]);
         rec.shear_power_w = fr.shear_power_w + E.contact_friction_power;
         rec.torque_nm = fr.torque_nm + E.contact_friction_power / op.speed_rad_per_s;
         rec.cavitated_area_fraction = fr.cavitated_area_fraction;
@@ -1484,6 +1496,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           rec.h_avg_b_m = E.h_avg_b;
           rec.contact_area_fraction_b = E.contact_area_b;
           const FixedGapResult fb = summarize(E.problem_b, E.film_b);
+          for (int g = 0; g < 2; ++g) keep(2 + g, E.problem_b[g], E.film_b[g]);
           rec.drain_leakage_b_m3_per_s = fb.drain_leakage_m3_per_s;
           rec.leakage_power_b_w = fb.leakage_power_w;
           rec.shear_power_b_w = fb.shear_power_w + E.contact_friction_power_b;
@@ -1734,6 +1747,42 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       res.message += b;
       if (!plain.empty()) res.message += "; " + plain;
     }
+    // The leakage power with the mesh zones refined, step by step of the last
+    // period (egm/zoom.hpp); a step whose refinement fails keeps the face
+    // grid's value and is counted.
+    if (o.zoom.enabled && period_films.size() == period.size()) {
+      const auto t_zoom = std::chrono::steady_clock::now();
+      std::string zoom_msg;
+      for (std::size_t s = 0; s < period.size(); ++s)
+        for (int slot = 0; slot < (N == 4 ? 4 : 2); ++slot) {
+          const auto& [pr, sol] = period_films[s][slot];
+          if (sol.p_pa.empty()) continue;
+          const GapGrid& gg = *M.step_geometry(static_cast<int>(s)).gg[slot % 2];
+          const ZoomResult z = zoom_leakage_power(d, M.pair(), gg, pr, sol, o.film, op.speed_rad_per_s, o.zoom);
+          res.metrics.zoom_levels = std::max(res.metrics.zoom_levels, z.levels);
+          res.metrics.zoom_fine_solves += z.fine_solves;
+          if (!z.ok) {
+            ++res.metrics.zoom_failures;
+            if (zoom_msg.empty()) zoom_msg = "step " + std::to_string(s + 1) + ": " + z.message;
+            continue;
+          }
+          (slot < 2 ? period[s].leakage_power_w : period[s].leakage_power_b_w) += z.correction_w;
+          if (s + 1 == period.size()) {
+            FixedGapResult& snap = slot < 2 ? res.snapshot : res.snapshot_b;
+            snap.gears[slot % 2].zoom = z;
+            snap.gears[slot % 2].leakage_power_w += z.correction_w;
+            snap.leakage_power_w += z.correction_w;
+          }
+        }
+      period_films.clear();
+      // the history's last period alike
+      if (res.history.size() >= period.size())
+        std::copy(period.begin(), period.end(), res.history.end() - static_cast<std::ptrdiff_t>(period.size()));
+      if (res.metrics.zoom_failures)
+        res.message += (res.message.empty() ? "" : "; ") + std::string("the mesh zones' refinement of the leakage power failed at ") +
+                       std::to_string(res.metrics.zoom_failures) + " gear step(s), the face grid's value kept (" + zoom_msg + ")";
+      res.metrics.zoom_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_zoom).count();
+    }
     res.last_period = period;
     res.film_solves = M.film_solves();
 
@@ -1744,6 +1793,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     for (const StepRecord& r : period) {
       m.shear_power_w += r.shear_power_w / n;
       m.leakage_power_w += r.leakage_power_w / n;
+      m.face_grid_leakage_power_w += r.face_grid_leakage_power_w / n;
       m.drain_leakage_m3_per_s += r.drain_leakage_m3_per_s / n;
       m.gni += r.gni / n;
       m.gni_max = std::max(m.gni_max, r.gni);

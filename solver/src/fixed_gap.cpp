@@ -56,6 +56,8 @@ bool summarize_gear_gap(const GearPair& pair, const OperatingCondition& op, cons
     G.leakage_power_w -= G.film.patch_pressure_flow_w[k];
     G.patches.push_back(pf);
   }
+  G.face_grid_leakage_power_w = G.leakage_power_w;
+  G.zoom = ZoomResult{};
   G.drain_leakage_m3_per_s = G.patches[GapGrid::kDrain].volume_flow_m3_per_s;  // out of the gap into the bore
   // torque resisting the rotation: -sign(w_g) sum r tau_theta dA
   const double wg = pair.angular_velocity(gg.gear, op.speed_rad_per_s);
@@ -69,6 +71,14 @@ bool summarize_gear_gap(const GearPair& pair, const OperatingCondition& op, cons
   G.film_force_point_m = gg.to_bushing({ff.x_m, ff.y_m});
   G.net_mass_error_kg_per_s = G.film.net_mass_error_kg_per_s;
   return true;
+}
+
+void refine_leakage_power(const Design& d, const GearPair& pair, const OperatingCondition& op, const FilmOptions& fo,
+                          const ZoomOptions& zo, GearGapResult& G) {
+  if (!zo.enabled || !G.gap || G.film.p_pa.empty()) return;
+  G.zoom = zoom_leakage_power(d, pair, *G.gap, G.problem, G.film, fo, op.speed_rad_per_s, zo);
+  if (G.zoom.ok) G.leakage_power_w = G.zoom.leakage_power_w;
+
 }
 
 void combine_gears(FixedGapResult& R) {
@@ -309,6 +319,7 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
       R.message += std::string(g == 0 ? "drive" : "driven") + " gear: " + G.film.summary.BriefReport() + "; ";
     }
     summarize_gear_gap(pair, op, opt.film, G);
+    refine_leakage_power(d, pair, op, opt.film, opt.zoom, G);
     if (law) G.contact = gear_contact(d, G, *law);
   }
   combine_gears(R);

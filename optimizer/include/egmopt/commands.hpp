@@ -28,6 +28,8 @@ struct EvaluateArgs {
   int max_periods = 10;
   int max_step_iterations = 12;
   bool isothermal = false;  // thermal model off (it is on by default)
+  bool no_zoom = false;     // the leakage power from the face grid alone (no mesh-zone refinement)
+  double zoom_min_cell_um = 5.0;  // the mesh zones' smallest cell (egm/zoom.hpp)
   bool quiet = false;  // no progress bar
 };
 int run_evaluate(const EvaluateArgs& a, std::ostream& out);

@@ -30,6 +30,7 @@
 #include "egm/design.hpp"
 #include "egm/film.hpp"
 #include "egm/fixed_gap.hpp"
+#include "egm/zoom.hpp"
 #include "egm/gap.hpp"
 #include "egm/thermal.hpp"
 
@@ -95,6 +96,10 @@ struct ModelOptions {
   // asymmetric, block_residual / gear_residual). Off: the records hold the
   // step's last evaluation, before its last small accepted correction.
   bool verify_step_equilibrium = false;
+  // The leakage power of the last period with the mesh zones refined
+  // (egm/zoom.hpp): the face grid misses the flow of the lands narrower than
+  // a cell there. Off: the face grid's value.
+  ZoomOptions zoom;
   // Thermal coupling (egm/thermal.hpp, PHYSICS.md §10): each step of the
   // period has its own film temperature field (on that step's grid), used by
   // the film solve (viscosity, density per cell). It is updated from the
@@ -138,6 +143,9 @@ struct StepRecord {
   int iterations = 0;
   double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;
   double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
+  // the leakage power from the face grid alone; leakage_power_w has the mesh
+  // zones refined (ModelOptions::zoom) in the last period only, elsewhere the same
+  double face_grid_leakage_power_w = 0;
   double contact_area_fraction = 0, cavitated_area_fraction = 0, net_flow_error = 0;
   // thermal (0 when isothermal): from this step's film, both gears
   double max_film_temperature_k = 0, mean_film_temperature_k = 0;
@@ -175,6 +183,13 @@ struct GapMetrics {
 struct Metrics {                        // over the last period; per interface unless "machine"
   double shear_power_w = 0, leakage_power_w = 0, contact_friction_power_w = 0, total_power_w = 0;
   double machine_total_power_w = 0;
+  // the leakage power from the face grid alone (leakage_power_w: the mesh
+  // zones refined); the zones' refinement over the period: its wall time,
+  // deepest level, fine solves, and the steps where it failed (their face
+  // grid's value kept; Result::message says why)
+  double face_grid_leakage_power_w = 0;
+  double zoom_time_s = 0;
+  int zoom_levels = 0, zoom_fine_solves = 0, zoom_failures = 0;
   double drain_leakage_m3_per_s = 0, machine_drain_leakage_m3_per_s = 0;
   double gni = 0, gni_max = 0;
   double h_min_m = 0, h_avg_m = 0, h_max_m = 0, lambda = 0;  // Lambda = h_min / sigma

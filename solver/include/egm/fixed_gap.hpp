@@ -14,6 +14,7 @@
 #include "egm/gap.hpp"
 #include "egm/gear.hpp"
 #include "egm/thermal.hpp"
+#include "egm/zoom.hpp"
 
 namespace egm {
 
@@ -42,6 +43,7 @@ struct FixedGapOptions {
   // operating condition's temperature.
   bool thermal = false;
   ThermalOptions thermal_options;
+  ZoomOptions zoom;                     // the leakage power's local refinement at the mesh
   int max_thermal_iterations = 30;
   double thermal_relaxation = 0.8;
   double thermal_tolerance_k = 0.01;    // max change of a film cell's temperature between iterations
@@ -61,7 +63,9 @@ struct GearGapResult {
   ShearField shear;
   std::vector<PatchFlow> patches;       // one per gap patch
   double drain_leakage_m3_per_s = 0;    // into the bore
-  double leakage_power_w = 0;           // -sum p Q over patches (PHYSICS.md §7)
+  double leakage_power_w = 0;           // -sum p Q over patches (PHYSICS.md §7), the zones refined (zoom)
+  double face_grid_leakage_power_w = 0; // the same on the face grid alone
+  ZoomResult zoom;                      // the mesh zones' local refinement (not run: zoom.ok false)
   double shear_power_w = 0;
   double torque_nm = 0;                 // viscous torque resisting the gear's rotation
   double film_force_n = 0;              // sum (p - p_case) dA over film cells
@@ -114,6 +118,11 @@ FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op,
 // from its solved film (G.gap, G.problem, G.film set). False if the film
 // solve produced no fluxes.
 bool summarize_gear_gap(const GearPair& pair, const OperatingCondition& op, const FilmOptions& fo, GearGapResult& G);
+// After summarize_gear_gap: the leakage power with the mesh zones refined
+// (egm/zoom.hpp) in G.leakage_power_w, G.zoom its details. If the zones' fine
+// solves fail, the face grid's leakage power stays and G.zoom says why.
+void refine_leakage_power(const Design& d, const GearPair& pair, const OperatingCondition& op, const FilmOptions& fo,
+                          const ZoomOptions& zo, GearGapResult& G);
 // Interface totals (leakage, power, torque, force and point, cavitated area,
 // net flow error) from the two gears' results.
 void combine_gears(FixedGapResult& r);

@@ -38,9 +38,14 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
   j["periodic_error"] = r.periodic_error;
   j["film_solves"] = r.film_solves;
   j["wall_time_s"] = r.wall_time_in_seconds;
+  j["leakage_power_zoom"] = {{"enabled", o.zoom.enabled}, {"factor", o.zoom.factor},
+                             {"min_cell_um", o.zoom.min_cell_m * 1e6}, {"levels", m.zoom_levels},
+                             {"fine_solves", m.zoom_fine_solves}, {"failed_gear_steps", m.zoom_failures},
+                             {"wall_time_s", m.zoom_time_s}};
   j["end_state_um"] = {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6};
   j["interface"] = {{"shear_power_w", m.shear_power_w},
                     {"leakage_power_w", m.leakage_power_w},
+                    {"leakage_power_face_grid_w", m.face_grid_leakage_power_w},
                     {"total_power_w", m.total_power_w},
                     {"drain_leakage_l_per_min", m.drain_leakage_m3_per_s * 6e4},
                     {"lateral_torque_nm", m.torque_lateral_nm}};
@@ -125,7 +130,7 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
       csv << ",hb_um,dhb_um_per_s,film_force_b_n,contact_force_b_n,block_residual,gear_residual,h_min_b_um,h_avg_b_um,"
              "h_max_b_um,drain_leakage_b_l_per_min,leakage_power_b_w,shear_power_b_w,torque_b_nm,contact_area_b_percent,"
              "max_film_temperature_b_c,mean_film_temperature_b_c";
-    csv << '\n';
+    csv << ",leakage_power_face_grid_w\n";  // (leakage_power_w: the mesh zones refined, in the last period)
     for (const StepRecord& s : r.history) {
       csv << s.period << ',' << s.phi_deg << ',' << s.h_m[0] * 1e6 << ',' << s.h_m[1] * 1e6 << ',' << s.h_m[2] * 1e6 << ','
           << s.dh_m_per_s[0] * 1e6 << ',' << s.dh_m_per_s[1] * 1e6 << ',' << s.dh_m_per_s[2] * 1e6 << ','
@@ -143,7 +148,7 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
             << s.shear_power_b_w << ',' << s.torque_b_nm << ',' << 100 * s.contact_area_fraction_b << ','
             << (o.thermal ? s.max_film_temperature_b_k - 273.15 : 0.0) << ','
             << (o.thermal ? s.mean_film_temperature_b_k - 273.15 : 0.0);
-      csv << '\n';
+      csv << ',' << s.face_grid_leakage_power_w << '\n';
     }
   }
   std::vector<const GapGrid*> grids;

@@ -1,0 +1,506 @@
+#include "egm/zoom.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+namespace egm {
+
+bool ZoomOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) { if (error) *error = m; return false; };
+  if (factor < 2 || factor > 16) return fail("zoom factor: expected an integer in [2, 16]");
+  if (margin < 1 || margin > 8) return fail("zoom margin: expected an integer in [1, 8]");
+  if (!(min_cell_m > 0)) return fail("zoom min_cell_m: expected a length > 0");
+  if (max_levels < 1 || max_levels > 12) return fail("zoom max_levels: expected an integer in [1, 12]");
+  if (!(pressure_jump_fraction >= 0 && pressure_jump_fraction < 1))
+    return fail("zoom pressure_jump_fraction: expected a value in [0, 1)");
+  return true;
+}
+
+namespace {
+
+// A zone's rows as a mask over the grid's theta rows.
+struct RowBox {
+  int i0, i1;
+  std::vector<char> rows;
+};
+
+// The shortest run of rows covering the mask, (j0, nj): an arc if periodic.
+std::pair<int, int> covering_rows(const std::vector<char>& rows, bool periodic) {
+  const int ny = static_cast<int>(rows.size());
+  if (!periodic) {
+    int lo = ny, hi = -1;
+    for (int k = 0; k < ny; ++k)
+      if (rows[k]) { lo = std::min(lo, k); hi = k; }
+    return hi < 0 ? std::pair<int, int>{0, 0} : std::pair<int, int>{lo, hi - lo + 1};
+  }
+  int best_gap = 0, gap_end = -1, run = 0;  // the longest run of empty rows (circular)
+  for (int k = 0; k < 2 * ny; ++k) {
+    if (!rows[k % ny]) {
+      if (++run > best_gap && run <= ny) { best_gap = run; gap_end = k % ny; }
+    } else {
+      run = 0;
+    }
+  }
+  if (best_gap == 0) return {0, ny};
+  return {(gap_end + 1) % ny, ny - best_gap};
+}
+
+std::vector<char> zone_mask(const StructuredGrid& G, const std::vector<ZoomZone>& zones) {
+  std::vector<char> in(G.cells(), 0);
+  for (const ZoomZone& z : zones)
+    for (int jj = 0; jj < z.nj; ++jj)
+      for (int i = z.i0; i <= z.i1; ++i) in[G.index(i, (z.j0 + jj) % G.n_eta)] = 1;
+  return in;
+}
+
+double shape_rate(const Design& d, const GearPair& pair, int gear, double wg, double t, double dt) {
+  return -wg * (shaping_depth(d, pair, gear, t + 0.5 * dt) - shaping_depth(d, pair, gear, t - 0.5 * dt)) / dt;
+}
+
+// The Dirichlet pressure (Pa) on the domain edge beside cell c across side s
+// (s is an edge side of c), NaN at a wall.
+double edge_pressure(const FilmProblem& pr, int c, int s) {
+  const StructuredGrid& G = *pr.grid;
+  const int nx = G.n_xi(), j = c / nx, i = c % nx;
+  const int patch = s == 0 ? pr.edge_xi_lo[j] : s == 1 ? pr.edge_xi_hi[j] : s == 2 ? pr.edge_eta_lo[i] : pr.edge_eta_hi[i];
+  if (patch < 0) return std::numeric_limits<double>::quiet_NaN();
+  if (s == 1 && !pr.edge_xi_hi_pressure_pa.empty() && !std::isnan(pr.edge_xi_hi_pressure_pa[j]))
+    return pr.edge_xi_hi_pressure_pa[j];
+  return pr.patch_pressure_pa[patch];
+}
+
+// The leakage power's local terms (zoom.hpp) weighted by the part of each
+// term inside the cells marked `in` (empty: all). A face between a cell inside
+// and one outside is cut by the box's edge halfway between their centres; a
+// boundary face's term spans its film cell's centre to the located boundary.
+double local_power(const FilmProblem& pr, const FilmSolution& sol, const std::vector<char>& in) {
+  const StructuredGrid& G = *pr.grid;
+  auto inside = [&](int c) { return in.empty() || in[c]; };
+  double w = 0;
+  for (int c = 0; c < G.cells(); ++c) {
+    if (pr.cell_patch[c] != kFilmCell) continue;
+    const double pc = sol.p_pa[c] / sol.rho_kg_per_m3[c];  // p / rho of the cell
+    const bool ic = inside(c);
+    if (ic) w += pc * sol.cell_squeeze_mass_kg_per_s[c];
+    for (int s = 0; s < 4; ++s) {
+      const double m = sol.face_mass_flow_kg_per_s[4 * static_cast<std::size_t>(c) + s];
+      if (m == 0) continue;
+      const int nb = G.neighbour(c, s);
+      if (nb >= 0 && pr.cell_patch[nb] == kFilmCell) {  // interior face, half from each side
+        const int n_in = ic + inside(nb);
+        if (n_in) w += 0.25 * n_in * m * (pc - sol.p_pa[nb] / sol.rho_kg_per_m3[nb]);
+        continue;
+      }
+      const double p_face = nb >= 0 ? pr.patch_pressure_pa[pr.cell_patch[nb]] : edge_pressure(pr, c, s);
+      if (std::isnan(p_face)) continue;
+      double part = ic ? 1.0 : 0.0;
+      if (nb >= 0 && inside(nb) != ic) {  // the boundary face crosses the box's edge
+        double fr = pr.boundary_fraction.empty() ? 0.5 : pr.boundary_fraction[4 * static_cast<std::size_t>(c) + s];
+        if (std::isnan(fr)) fr = 0.5;
+        part = ic ? std::min(fr, 0.5) / fr : std::max(0.0, fr - 0.5) / fr;
+      }
+      if (part > 0) w += part * m * (sol.p_pa[c] - p_face) / sol.rho_kg_per_m3[c];
+    }
+  }
+  return w;
+}
+
+// One level of the refinement: its grid's labels, problem and solution.
+struct Level {
+  const GapGrid& gg;
+  const FilmProblem& pr;
+  const FilmSolution& sol;
+  int depth;  // 0 = the face grid
+};
+
+struct Context {
+  const Design& d;
+  const GearPair& pair;
+  const FilmOptions& fo;
+  const ZoomOptions& zo;
+  double wg;                   // the gear's angular velocity (rad/s)
+  double pressure_jump_pa;     // two patches (or a patch and the tip) differ if by more
+  std::vector<double> space_pa;
+  ZoomResult* R;
+};
+
+std::vector<ZoomZone> find_zones(const Context& X, const Level& L) {
+  const GapGrid& gg = L.gg;
+  const FilmProblem& pr = L.pr;
+  const StructuredGrid& G = gg.grid;
+  const int nx = G.n_xi(), ny = G.n_eta, f = X.zo.factor;
+  const bool per = G.periodic_eta;
+  auto row = [&](int j) { return per ? ((j % ny) + ny) % ny : j; };
+  const GapClassifier classify(X.d, X.pair, gg);
+  std::vector<char> flag(G.cells(), 0);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      // two Dirichlet values that differ, among the 3x3 cells' patches and
+      // the tip faces beside them, and film there. (A tip face's pressure
+      // passes linearly into its tooth spaces' at the tip's ends: it is
+      // compared only with a groove's or the uncovered part's.)
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      double tip_lo = lo, tip_hi = -lo;
+      bool film = false, other_patch = false;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int ii = i + di, jj = row(j + dj);
+          if (ii < 0 || ii >= nx || jj < 0 || jj >= ny) continue;
+          const int c = G.index(ii, jj);
+          const int l = pr.cell_patch[c];
+          if (l == kFilmCell) {
+            film = true;
+            if (ii == nx - 1) {
+              const double pt = edge_pressure(pr, c, 1);
+              if (!std::isnan(pt)) { tip_lo = std::min(tip_lo, pt); tip_hi = std::max(tip_hi, pt); }
+            }
+            continue;
+          }
+          if (l < 0) continue;
+          if (l < gg.space_patch(0) || l >= gg.space_patch(gg.teeth)) other_patch = true;
+          lo = std::min(lo, pr.patch_pressure_pa[l]);
+          hi = std::max(hi, pr.patch_pressure_pa[l]);
+        }
+      if (other_patch) { lo = std::min(lo, tip_lo); hi = std::max(hi, tip_hi); }
+      if (!(hi - lo > X.pressure_jump_pa)) continue;
+      for (int a = 0; a < f && !film; ++a)
+        for (int b = 0; b < f && !film; ++b) {
+          const double r = G.xi_faces[i] + (a + 0.5) / f * G.d_xi(i);
+          const double t = G.eta0 + (j + (b + 0.5) / f) * G.d_eta();
+          film = classify(r, t) == GapGrid::kFilm;
+        }
+      if (film) flag[G.index(i, j)] = 1;
+    }
+  // grown by the margin
+  std::vector<char> grown(G.cells(), 0);
+  const int m = X.zo.margin;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      if (!flag[G.index(i, j)]) continue;
+      for (int dj = -m; dj <= m; ++dj)
+        for (int di = -m; di <= m; ++di) {
+          const int ii = i + di, jj = row(j + dj);
+          if (ii >= 0 && ii < nx && jj >= 0 && jj < ny) grown[G.index(ii, jj)] = 1;
+        }
+    }
+  // connected parts (4-neighbours), each as a box; merged while two overlap
+  std::vector<RowBox> boxes;
+  std::vector<char> seen(G.cells(), 0);
+  for (int c0 = 0; c0 < G.cells(); ++c0) {
+    if (!grown[c0] || seen[c0]) continue;
+    RowBox b{nx, -1, std::vector<char>(ny, 0)};
+    std::deque<int> q{c0};
+    seen[c0] = 1;
+    while (!q.empty()) {
+      const int c = q.front();
+      q.pop_front();
+      b.i0 = std::min(b.i0, c % nx);
+      b.i1 = std::max(b.i1, c % nx);
+      b.rows[c / nx] = 1;
+      for (int s = 0; s < 4; ++s) {
+        const int n = G.neighbour(c, s);
+        if (n >= 0 && grown[n] && !seen[n]) { seen[n] = 1; q.push_back(n); }
+      }
+    }
+    boxes.push_back(std::move(b));
+  }
+  auto fill = [&](RowBox& b) {
+    const auto [j0, nj] = covering_rows(b.rows, per);
+    std::fill(b.rows.begin(), b.rows.end(), 0);
+    for (int k = 0; k < nj; ++k) b.rows[(j0 + k) % ny] = 1;
+  };
+  auto overlap = [](const RowBox& a, const RowBox& b) {
+    if (a.i1 < b.i0 || b.i1 < a.i0) return false;
+    for (std::size_t k = 0; k < a.rows.size(); ++k)
+      if (a.rows[k] && b.rows[k]) return true;
+    return false;
+  };
+  for (RowBox& b : boxes) fill(b);
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (std::size_t a = 0; a < boxes.size() && !merged; ++a)
+      for (std::size_t b = a + 1; b < boxes.size() && !merged; ++b)
+        if (overlap(boxes[a], boxes[b])) {
+          boxes[a].i0 = std::min(boxes[a].i0, boxes[b].i0);
+          boxes[a].i1 = std::max(boxes[a].i1, boxes[b].i1);
+          for (int k = 0; k < ny; ++k) boxes[a].rows[k] |= boxes[b].rows[k];
+          fill(boxes[a]);
+          boxes.erase(boxes.begin() + static_cast<std::ptrdiff_t>(b));
+          merged = true;
+        }
+  }
+  std::vector<ZoomZone> zones;
+  for (const RowBox& b : boxes) {
+    const auto [j0, nj] = covering_rows(b.rows, per);
+    zones.push_back({b.i0, b.i1, j0, nj});
+  }
+  return zones;
+}
+
+double refined_correction(const Context& X, const Level& L);
+
+// The fine problem of one zone of level L, solved; returns its terms (with
+// its own zones refined) less the level's terms inside the zone.
+double zone_correction(const Context& X, const Level& L, const ZoomZone& z) {
+  const GapGrid& gg = L.gg;
+  const FilmProblem& pr = L.pr;
+  const FilmSolution& sol = L.sol;
+  const StructuredGrid& G = gg.grid;
+  const int nx = G.n_xi(), ny = G.n_eta, f = X.zo.factor, gear = gg.gear;
+  const bool per = G.periodic_eta;
+  auto row = [&](int j) { return per ? ((j % ny) + ny) % ny : std::clamp(j, 0, ny - 1); };
+  const int mi = z.i1 - z.i0 + 1;
+  const double t0 = G.eta0 + z.j0 * G.d_eta();
+  const StructuredGrid sub = StructuredGrid::polar(G.xi_faces[z.i0], G.xi_faces[z.i1 + 1], mi * f, t0,
+                                                   t0 + z.nj * G.d_eta(), z.nj * f, false);
+  const GapGrid fg = build_gap_subgrid(X.d, X.pair, gear, gg.phi_rad, sub);
+  const StructuredGrid& F = fg.grid;
+  // the level's h and dh/dt less the shaping (the rigid plane and the
+  // deformation: smooth), interpolated bilinearly; the shaping (steps) exact
+  auto smooth = [&](int c, bool rate) {
+    const int j = c / nx;
+    const double t = G.eta_c(j);
+    return rate ? (pr.dhdt_m_per_s.empty() ? 0.0 : pr.dhdt_m_per_s[c]) - shape_rate(X.d, X.pair, gear, X.wg, t, G.d_eta())
+                : pr.h_m[c] - shaping_depth(X.d, X.pair, gear, t);
+  };
+  auto interp = [&](bool rate, double r, double t) {
+    int i = 0;
+    while (i < nx - 2 && G.xi_c(i + 1) <= r) ++i;
+    const int i1 = std::min(i + 1, nx - 1);
+    const double wr = i1 > i ? (r - G.xi_c(i)) / (G.xi_c(i1) - G.xi_c(i)) : 0.0;  // linear past the end cells
+    const double y = (t - G.eta_c(0)) / G.d_eta();
+    int ja = static_cast<int>(std::floor(y));
+    double wt = y - ja;
+    int jb = ja + 1;
+    if (per) {
+      ja = row(ja);
+      jb = row(jb);
+    } else if (ny == 1) {
+      ja = jb = 0;
+      wt = 0;
+    } else {  // linear past the end rows
+      ja = std::clamp(ja, 0, ny - 2);
+      jb = ja + 1;
+      wt = y - ja;
+    }
+    auto at = [&](int ii, int jj) { return smooth(G.index(ii, jj), rate); };
+    return (1 - wt) * ((1 - wr) * at(i, ja) + wr * at(i1, ja)) + wt * ((1 - wr) * at(i, jb) + wr * at(i1, jb));
+  };
+  // the level's pressure at the face of cell a across side s: linear
+  // between the centres, the patch's value from the located boundary on; on
+  // the level's own domain edge, its Dirichlet value
+  auto face_pressure = [&](int a, int s) {
+    const int b = G.neighbour(a, s);
+    if (b < 0) {
+      const double pe = edge_pressure(pr, a, s);
+      return std::isnan(pe) ? sol.p_pa[a] : pe;
+    }
+    const int la = pr.cell_patch[a], lb = pr.cell_patch[b];
+    const double pa = sol.p_pa[a], pb = sol.p_pa[b];
+    if (la == kFilmCell && lb >= 0) {
+      const double fr = gg.boundary_fraction[4 * static_cast<std::size_t>(a) + s];
+      return std::isnan(fr) || fr < 0.5 ? pb : pa + 0.5 / fr * (pb - pa);
+    }
+    if (la >= 0 && lb == kFilmCell) {
+      const double fr = gg.boundary_fraction[4 * static_cast<std::size_t>(b) + (s ^ 1)];
+      return std::isnan(fr) || fr < 0.5 ? pa : pb + 0.5 / fr * (pa - pb);
+    }
+    return 0.5 * (pa + pb);
+  };
+  FilmProblem fp;
+  fp.grid = &F;
+  fp.cell_patch = fg.cell_patch;
+  fp.boundary_fraction = fg.boundary_fraction;
+  fp.patch_pressure_pa = pr.patch_pressure_pa;
+  // The box's edges: the drain and the tips where the box reaches them (its
+  // level's edge there is one of them), elsewhere one Dirichlet patch per fine
+  // face at the level's pressure, linear along the edge between the level's
+  // face midpoints.
+  auto virtual_patch = [&](double p) {
+    fp.patch_pressure_pa.push_back(p);
+    return static_cast<int>(fp.patch_pressure_pa.size()) - 1;
+  };
+  auto along = [&](int k, auto value_at) {  // fine face k along an edge of f-subdivided level faces
+    const int kc = k / f;
+    const double u = (k % f + 0.5) / f - 0.5;  // (-0.5, 0.5) from the level face's midpoint
+    const double v0 = value_at(kc);
+    const double v1 = value_at(u >= 0 ? kc + 1 : kc - 1);
+    return v0 + std::abs(u) * (v1 - v0);
+  };
+  auto real_edge = [&](int patch) { return patch == GapGrid::kDrain || patch == GapGrid::kTip; };
+  fp.edge_xi_lo.resize(F.n_eta);
+  fp.edge_xi_hi.resize(F.n_eta);
+  fp.edge_xi_hi_pressure_pa.assign(F.n_eta, std::numeric_limits<double>::quiet_NaN());
+  for (int jf = 0; jf < F.n_eta; ++jf) {
+    const int jc = row(z.j0 + jf / f);
+    auto row_face = [&](int i, int s) { return [&, i, s](int kc) { return face_pressure(G.index(i, row(z.j0 + kc)), s); }; };
+    const int lo_edge = z.i0 == 0 ? pr.edge_xi_lo[jc] : -1;
+    fp.edge_xi_lo[jf] = real_edge(lo_edge) ? lo_edge : virtual_patch(along(jf, row_face(z.i0, 0)));
+    const int hi_edge = z.i1 == nx - 1 ? pr.edge_xi_hi[jc] : -1;
+    if (real_edge(hi_edge)) {
+      fp.edge_xi_hi[jf] = hi_edge;
+      if (hi_edge == GapGrid::kTip && fp.cell_patch[F.index(F.n_xi() - 1, jf)] == kFilmCell)
+        fp.edge_xi_hi_pressure_pa[jf] = tip_pressure(X.pair, X.space_pa, F.eta_c(jf));
+    } else {
+      fp.edge_xi_hi[jf] = virtual_patch(along(jf, row_face(z.i1, 1)));
+    }
+  }
+  fp.edge_eta_lo.resize(F.n_xi());
+  fp.edge_eta_hi.resize(F.n_xi());
+  for (int if_ = 0; if_ < F.n_xi(); ++if_) {
+    auto col_face = [&](int j, int s) {
+      return [&, j, s](int kc) { return face_pressure(G.index(std::clamp(z.i0 + kc, 0, nx - 1), j), s); };
+    };
+    fp.edge_eta_lo[if_] = virtual_patch(along(if_, col_face(z.j0, 2)));
+    fp.edge_eta_hi[if_] = virtual_patch(along(if_, col_face(row(z.j0 + z.nj - 1), 3)));
+  }
+  const int n = F.cells();
+  fp.h_m.resize(n);
+  fp.dhdt_m_per_s.resize(n);
+  fp.u_xi_m_per_s.assign(n, 0.0);
+  fp.u_eta_m_per_s.resize(n);
+  const bool thermal = pr.temperature_k_cell.size() == static_cast<std::size_t>(G.cells());
+  if (thermal) fp.temperature_k_cell.resize(n);
+  for (int jf = 0; jf < F.n_eta; ++jf) {
+    const double t = F.eta_c(jf);
+    const double hs = shaping_depth(X.d, X.pair, gear, t), rs = shape_rate(X.d, X.pair, gear, X.wg, t, F.d_eta());
+    const int jc = row(z.j0 + jf / f);
+    for (int if_ = 0; if_ < F.n_xi(); ++if_) {
+      const int c = F.index(if_, jf);
+      const double r = F.xi_c(if_);
+      fp.h_m[c] = interp(false, r, t) + hs;
+      fp.dhdt_m_per_s[c] = interp(true, r, t) + rs;
+      fp.u_eta_m_per_s[c] = X.wg * r;
+      if (thermal) {  // the parent cell's temperature; a patch parent's: its film neighbours' mean
+        const int pc = G.index(z.i0 + if_ / f, jc);
+        double T = pr.temperature_k_cell[pc];
+        if (pr.cell_patch[pc] != kFilmCell) {
+          double sum = 0;
+          int cnt = 0;
+          for (int s = 0; s < 4; ++s) {
+            const int nb = G.neighbour(pc, s);
+            if (nb >= 0 && pr.cell_patch[nb] == kFilmCell) { sum += pr.temperature_k_cell[nb]; ++cnt; }
+          }
+          T = cnt ? sum / cnt : pr.temperature_k;
+        }
+        fp.temperature_k_cell[c] = T;
+      }
+    }
+  }
+  fp.fluid = pr.fluid;
+  fp.temperature_k = pr.temperature_k;
+  fp.sigma1_m = pr.sigma1_m;
+  fp.sigma2_m = pr.sigma2_m;
+  const FilmSolution fs = solve_film(fp, X.fo);
+  if (!fs.summary.ok()) {
+    X.R->ok = false;
+    X.R->message = "a zone's fine film solve (level " + std::to_string(L.depth + 1) + "): " + fs.summary.BriefReport();
+    return 0;
+  }
+  X.R->fine_cells += fs.summary.unknowns;
+  X.R->levels = std::max(X.R->levels, L.depth + 1);
+  ++X.R->fine_solves;
+  const Level fine{fg, fp, fs, L.depth + 1};
+  const double fine_terms = local_power(fp, fs, {}) + refined_correction(X, fine);
+  return fine_terms - local_power(pr, sol, zone_mask(G, {z}));
+}
+
+// The correction of level L's leakage power terms by its zones' refinement
+// (none below the smallest cell or past the deepest level).
+double refined_correction(const Context& X, const Level& L) {
+  if (!X.R->ok || L.depth >= X.zo.max_levels) return 0;
+  const StructuredGrid& G = L.gg.grid;
+  std::vector<ZoomZone> zones = find_zones(X, L);
+  // each zone refined while its cells (the smaller side of the smallest)
+  // stay at least min_cell_m
+  zones.erase(std::remove_if(zones.begin(), zones.end(),
+                             [&](const ZoomZone& z) {
+                               double cell = std::numeric_limits<double>::infinity();
+                               for (int i = z.i0; i <= z.i1; ++i)
+                                 cell = std::min({cell, G.d_xi(i), G.xi_faces[i] * G.d_eta()});
+                               return cell / X.zo.factor < X.zo.min_cell_m;
+                             }),
+              zones.end());
+  if (L.depth == 0) X.R->zones = zones;
+  double corr = 0;
+  for (const ZoomZone& z : zones) {
+    if (G.periodic_eta && 2 * z.nj > G.n_eta) {
+      X.R->ok = false;
+      X.R->message = "a zone spans " + std::to_string(z.nj) + " of the " + std::to_string(G.n_eta) + " theta rows";
+      return 0;
+    }
+    corr += zone_correction(X, L, z);
+    if (!X.R->ok) return 0;
+  }
+  return corr;
+}
+
+}  // namespace
+
+double leakage_power_terms(const FilmProblem& pr, const FilmSolution& sol, const std::vector<ZoomZone>* zones) {
+  return local_power(pr, sol, zones ? zone_mask(*pr.grid, *zones) : std::vector<char>{});
+}
+
+void keep_for_zoom(FilmProblem& pr, FilmSolution& sol) {
+  for (auto* v : {&pr.initial_theta, &pr.initial_pressure_pa, &pr.u_xi_m_per_s, &pr.u_eta_m_per_s,
+                  &pr.boundary_fraction}) {
+    v->clear();
+    v->shrink_to_fit();
+  }
+  pr.cell_patch.clear();  // (the gap grid's: zoom_leakage_power takes them from there)
+  pr.cell_patch.shrink_to_fit();
+  for (auto* v : {&sol.mu_pa_s, &sol.theta, &sol.dpdxi_pa_per_m, &sol.dpdeta_pa_per_m, &sol.poiseuille_dissipation_w}) {
+    v->clear();
+    v->shrink_to_fit();
+  }
+  sol.cavitated.clear();
+  sol.cavitated.shrink_to_fit();
+  sol.squeeze_response_pa.clear();
+  sol.squeeze_response_pa.shrink_to_fit();
+  sol.gap_response_pa.clear();
+  sol.gap_response_pa.shrink_to_fit();
+}
+
+ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGrid& gg, const FilmProblem& pr,
+                              const FilmSolution& sol, const FilmOptions& fo, double omega, const ZoomOptions& zo) {
+  const auto t_start = std::chrono::steady_clock::now();
+  ZoomResult R;
+  std::string err;
+  if (!zo.IsValid(&err)) { R.message = err; return R; }
+  const StructuredGrid& G = gg.grid;
+  if (pr.cell_patch.empty()) {  // kept by keep_for_zoom: the labels and boundaries are the gap grid's
+    FilmProblem full = pr;
+    full.cell_patch = gg.cell_patch;
+    full.boundary_fraction = gg.boundary_fraction;
+    return zoom_leakage_power(d, pair, gg, full, sol, fo, omega, zo);
+  }
+  if (pr.grid != &gg.grid || sol.face_mass_flow_kg_per_s.size() != 4 * static_cast<std::size_t>(G.cells()) ||
+      sol.p_pa.size() != static_cast<std::size_t>(G.cells())) {
+    R.message = "the face grid's film has no solution on this grid";
+    return R;
+  }
+  double total = 0;
+  for (double v : sol.patch_pressure_flow_w) total -= v;
+  R.face_grid_leakage_power_w = R.leakage_power_w = total;
+  R.ok = true;
+  if (!zo.enabled) return R;
+  double p_lo = std::numeric_limits<double>::infinity(), p_hi = -p_lo;
+  for (std::size_t k = 0; k < gg.patches.size(); ++k) {
+    p_lo = std::min(p_lo, pr.patch_pressure_pa[k]);
+    p_hi = std::max(p_hi, pr.patch_pressure_pa[k]);
+  }
+  Context X{d, pair, fo, zo, pair.angular_velocity(gg.gear, omega), zo.pressure_jump_fraction * (p_hi - p_lo), {}, &R};
+  X.space_pa.resize(gg.teeth);
+  for (int k = 0; k < gg.teeth; ++k) X.space_pa[k] = pr.patch_pressure_pa[gg.space_patch(k)];
+  const double corr = refined_correction(X, Level{gg, pr, sol, 0});
+  if (R.ok) R.leakage_power_w = total + corr;
+  else R.leakage_power_w = total;
+  R.correction_w = R.ok ? corr : 0;
+  R.wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return R;
+}
+
+}  // namespace egm
