@@ -7,6 +7,7 @@
 #include "egm/design_io.hpp"
 #include "egm/fixed_gap.hpp"
 #include "egm/gap.hpp"
+#include "egm/zoom.hpp"
 
 namespace {
 
@@ -81,6 +82,36 @@ void BM_FixedGapEvaluation(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_FixedGapEvaluation)->Unit(benchmark::kMillisecond);
+
+// The mesh zones' refinement of one gear's leakage power (egm/zoom.hpp), on
+// its own: Case 1B at its 100 bar 1000 rpm equilibrium gap (0.79 / 4.16 /
+// 2.47 um), rigid, isothermal, JFO, shaft angle 0, the driven gear (a tooth
+// space on the line of centres reaches into both grooves), down to 5 um
+// cells. Counters: levels, fine solves and their unknowns.
+void BM_ZoomLeakagePower(benchmark::State& st) {
+  const egm::Design d = egm::load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  egm::OperatingCondition op;
+  op.outlet_pressure_pa = egm::kAtmosphere_Pa + 100e5;
+  op.speed_rad_per_s = 1000 * egm::kPi / 30;
+  egm::BushingState s;
+  s.h0_m = 0.79e-6; s.h1_m = 4.16e-6; s.h2_m = 2.47e-6;
+  egm::FixedGapOptions o;
+  o.grid.refine = static_cast<int>(st.range(0));
+  o.film.cavitation = egm::CavitationModel::MassConserving;
+  o.zoom.enabled = false;
+  const egm::FixedGapResult r = egm::evaluate_fixed_gap(d, op, s, 0.0, o);
+  const egm::GearGapResult& G = r.gears[1];
+  egm::ZoomResult z;
+  for (auto _ : st) {
+    z = egm::zoom_leakage_power(d, egm::GearPair(d.gears), *G.gap, G.problem, G.film, o.film, op.speed_rad_per_s);
+    benchmark::DoNotOptimize(z.leakage_power_w);
+  }
+  if (!z.ok) st.SkipWithError(z.message.c_str());
+  st.counters["levels"] = z.levels;
+  st.counters["fine_solves"] = z.fine_solves;
+  st.counters["fine_unknowns"] = z.fine_cells;
+}
+BENCHMARK(BM_ZoomLeakagePower)->Arg(0)->Arg(1)->ArgName("refine")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
