@@ -142,3 +142,19 @@ TEST(Zoom, NoZoneWhereNoPatchesOfDifferentPressureMeet) {
     EXPECT_EQ(G.leakage_power_w, G.face_grid_leakage_power_w);
   }
 }
+
+// Swift-Stieber's clamped cells are Dirichlet cells of its last solve but
+// film cells of the problem: the local terms would not sum to the boundary
+// sum, so the zones are not refined and the face grid's value stays.
+TEST(Zoom, RefusesSwiftStieberAndKeepsTheFaceGridValue) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  FixedGapOptions o;
+  o.film.cavitation = CavitationModel::SwiftStieber;
+  const FixedGapResult r = evaluate_fixed_gap(d, op_100bar_1000rpm(), equilibrium_gap(), 0.0, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  for (const GearGapResult& G : r.gears) {
+    EXPECT_FALSE(G.zoom.ok);
+    EXPECT_NE(G.zoom.message.find("Swift-Stieber"), std::string::npos) << G.zoom.message;
+    EXPECT_EQ(G.leakage_power_w, G.face_grid_leakage_power_w);
+  }
+}

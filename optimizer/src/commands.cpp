@@ -150,7 +150,7 @@ static FixedGapSpec parse_fixed_gap(const std::string& spec) {
 
 static egm::ZoomOptions zoom_options(const EvaluateArgs& a) {
   egm::ZoomOptions z;
-  z.enabled = !a.no_zoom;
+  z.enabled = !a.no_zoom && a.cavitation != "swift-stieber";  // (the zones need a mass-conserving balance)
   if (!(a.zoom_min_cell_um >= 0.1 && a.zoom_min_cell_um <= 1000))
     throw egm::InputError("--zoom-min-cell-um: expected a length in [0.1, 1000] um");
   z.min_cell_m = a.zoom_min_cell_um * 1e-6;

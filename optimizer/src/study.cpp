@@ -242,6 +242,7 @@ egm::ModelOptions model_options(const StudyModel& m) {
   o.thermal = m.thermal;
   if (!egm::cavitation_model_from_name(m.cavitation, &o.film.cavitation))
     throw egm::InputError("model: cavitation: unknown \"" + m.cavitation + "\"");
+  o.zoom.enabled = o.film.cavitation != egm::CavitationModel::SwiftStieber;  // (egm/zoom.hpp: not with it)
   return o;
 }
 

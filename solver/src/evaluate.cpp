@@ -1761,6 +1761,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           const ZoomResult z = zoom_leakage_power(d, M.pair(), gg, pr, sol, o.film, op.speed_rad_per_s, o.zoom);
           res.metrics.zoom_levels = std::max(res.metrics.zoom_levels, z.levels);
           res.metrics.zoom_fine_solves += z.fine_solves;
+          res.metrics.zoom_cavitated_edge_cells += z.cavitated_edge_cells;
           if (!z.ok) {
             ++res.metrics.zoom_failures;
             if (zoom_msg.empty()) zoom_msg = "step " + std::to_string(s + 1) + ": " + z.message;

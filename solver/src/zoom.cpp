@@ -153,7 +153,7 @@ std::vector<ZoomZone> find_zones(const Context& X, const Level& L) {
           const int l = pr.cell_patch[c];
           if (l == kFilmCell) {
             film = true;
-            if (ii == nx - 1) {
+            if (ii == nx - 1 && pr.edge_xi_hi[jj] == GapGrid::kTip) {  // (a level's virtual edge is no tip)
               const double pt = edge_pressure(pr, c, 1);
               if (!std::isnan(pt)) { tip_lo = std::min(tip_lo, pt); tip_hi = std::max(tip_hi, pt); }
             }
@@ -310,6 +310,15 @@ double zone_correction(const Context& X, const Level& L, const ZoomZone& z) {
     }
     return 0.5 * (pa + pb);
   };
+  // a cavity of the level's film on the box's edge: the fine solve's
+  // Dirichlet faces there let in full film (theta = 1); counted
+  if (!sol.theta.empty())
+    for (int jj = 0; jj < z.nj; ++jj)
+      for (int i = z.i0; i <= z.i1; ++i) {
+        if (jj != 0 && jj != z.nj - 1 && i != z.i0 && i != z.i1) continue;
+        const int c = G.index(i, row(z.j0 + jj));
+        if (pr.cell_patch[c] == kFilmCell && sol.theta[c] < 1 - 1e-12) ++X.R->cavitated_edge_cells;
+      }
   FilmProblem fp;
   fp.grid = &F;
   fp.cell_patch = fg.cell_patch;
@@ -452,7 +461,7 @@ void keep_for_zoom(FilmProblem& pr, FilmSolution& sol) {
   }
   pr.cell_patch.clear();  // (the gap grid's: zoom_leakage_power takes them from there)
   pr.cell_patch.shrink_to_fit();
-  for (auto* v : {&sol.mu_pa_s, &sol.theta, &sol.dpdxi_pa_per_m, &sol.dpdeta_pa_per_m, &sol.poiseuille_dissipation_w}) {
+  for (auto* v : {&sol.mu_pa_s, &sol.dpdxi_pa_per_m, &sol.dpdeta_pa_per_m, &sol.poiseuille_dissipation_w}) {
     v->clear();
     v->shrink_to_fit();
   }
@@ -485,8 +494,14 @@ ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGr
   double total = 0;
   for (double v : sol.patch_pressure_flow_w) total -= v;
   R.face_grid_leakage_power_w = R.leakage_power_w = total;
+  if (!zo.enabled) { R.ok = true; return R; }
+  if (fo.cavitation == CavitationModel::SwiftStieber) {
+    // its clamped cells are Dirichlet cells in the last solve but film cells
+    // in the problem: the local terms would not sum to the boundary sum
+    R.message = "not with Swift-Stieber cavitation (use jfo or none)";
+    return R;
+  }
   R.ok = true;
-  if (!zo.enabled) return R;
   double p_lo = std::numeric_limits<double>::infinity(), p_hi = -p_lo;
   for (std::size_t k = 0; k < gg.patches.size(); ++k) {
     p_lo = std::min(p_lo, pr.patch_pressure_pa[k]);

@@ -190,6 +190,7 @@ struct Metrics {                        // over the last period; per interface u
   double face_grid_leakage_power_w = 0;
   double zoom_time_s = 0;
   int zoom_levels = 0, zoom_fine_solves = 0, zoom_failures = 0;
+  int zoom_cavitated_edge_cells = 0;    // ZoomResult::cavitated_edge_cells, summed
   double drain_leakage_m3_per_s = 0, machine_drain_leakage_m3_per_s = 0;
   double gni = 0, gni_max = 0;
   double h_min_m = 0, h_avg_m = 0, h_max_m = 0, lambda = 0;  // Lambda = h_min / sigma

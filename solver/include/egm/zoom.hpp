@@ -56,6 +56,9 @@ struct ZoomResult {
   int levels = 0;                        // the deepest level solved
   int fine_solves = 0;                   // fine film solves, all levels
   int fine_cells = 0;                    // their film unknowns
+  // film cells on the zones' edges that the parent level had cavitated (JFO):
+  // there the fine solve's edge lets in full film; 0 in the cases measured
+  int cavitated_edge_cells = 0;
   double face_grid_leakage_power_w = 0;  // from the face grid alone
   double correction_w = 0;               // the zones' refined terms less the face grid's
   double leakage_power_w = 0;            // the gear's leakage power with the zones refined
@@ -77,13 +80,13 @@ double leakage_power_terms(const FilmProblem& pr, const FilmSolution& sol, const
 // The leakage power of one gear's gap with its zones refined, level by level
 // (each fine solve's own zones refined again, until min_cell_m or
 // max_levels). `pr` and `sol` are the face grid's solved film (on gg's grid),
-// omega the shaft speed (rad/s).
+// omega the shaft speed (rad/s). Not with Swift-Stieber cavitation (ok false).
 ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGrid& gg, const FilmProblem& pr,
                               const FilmSolution& sol, const FilmOptions& fo, double omega_rad_per_s,
                               const ZoomOptions& zo = {});
 
 // Clears what zoom_leakage_power does not read of a solved film (warm
-// starts, responses, fields), and the labels and boundary fractions it then
+// starts, responses, fields; the fluid fraction stays), and the labels and boundary fractions it then
 // takes from the gap grid, to keep a period's films for it at less memory.
 // (The problem must have had the gap grid's own labels and boundaries.)
 void keep_for_zoom(FilmProblem& pr, FilmSolution& sol);

@@ -41,6 +41,7 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
   j["leakage_power_zoom"] = {{"enabled", o.zoom.enabled}, {"factor", o.zoom.factor},
                              {"min_cell_um", o.zoom.min_cell_m * 1e6}, {"levels", m.zoom_levels},
                              {"fine_solves", m.zoom_fine_solves}, {"failed_gear_steps", m.zoom_failures},
+                             {"cavitated_edge_cells", m.zoom_cavitated_edge_cells},
                              {"wall_time_s", m.zoom_time_s}};
   j["end_state_um"] = {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6};
   j["interface"] = {{"shear_power_w", m.shear_power_w},
