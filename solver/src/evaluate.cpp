@@ -1472,9 +1472,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         // (copies: E's films are still the next step's warm start)
         auto keep = [&](int slot, const FilmProblem& pr, const FilmSolution& sol) {
           if (!o.zoom.enabled) return;
-          auto& kept = period_films[s][slot];
-          kept = {pr, sol};
-          keep_for_zoom(kept.first, kept.second);
+          period_films[s][slot] = kept_for_zoom(pr, sol);
         };
         for (int g = 0; g < 2; ++g) keep(g, E.problem[g], E.film[g]);
         rec.shear_power_w = fr.shear_power_w + E.contact_friction_power;

@@ -453,24 +453,32 @@ double leakage_power_terms(const FilmProblem& pr, const FilmSolution& sol, const
   return local_power(pr, sol, zones ? zone_mask(*pr.grid, *zones) : std::vector<char>{});
 }
 
-void keep_for_zoom(FilmProblem& pr, FilmSolution& sol) {
-  for (auto* v : {&pr.initial_theta, &pr.initial_pressure_pa, &pr.u_xi_m_per_s, &pr.u_eta_m_per_s,
-                  &pr.boundary_fraction}) {
-    v->clear();
-    v->shrink_to_fit();
-  }
-  pr.cell_patch.clear();  // (the gap grid's: zoom_leakage_power takes them from there)
-  pr.cell_patch.shrink_to_fit();
-  for (auto* v : {&sol.mu_pa_s, &sol.dpdxi_pa_per_m, &sol.dpdeta_pa_per_m, &sol.poiseuille_dissipation_w}) {
-    v->clear();
-    v->shrink_to_fit();
-  }
-  sol.cavitated.clear();
-  sol.cavitated.shrink_to_fit();
-  sol.squeeze_response_pa.clear();
-  sol.squeeze_response_pa.shrink_to_fit();
-  sol.gap_response_pa.clear();
-  sol.gap_response_pa.shrink_to_fit();
+std::pair<FilmProblem, FilmSolution> kept_for_zoom(const FilmProblem& pr, const FilmSolution& sol) {
+  std::pair<FilmProblem, FilmSolution> k;
+  FilmProblem& p = k.first;
+  p.grid = pr.grid;
+  p.edge_xi_lo = pr.edge_xi_lo;
+  p.edge_xi_hi = pr.edge_xi_hi;
+  p.edge_eta_lo = pr.edge_eta_lo;
+  p.edge_eta_hi = pr.edge_eta_hi;
+  p.patch_pressure_pa = pr.patch_pressure_pa;
+  p.edge_xi_hi_pressure_pa = pr.edge_xi_hi_pressure_pa;
+  p.h_m = pr.h_m;
+  p.dhdt_m_per_s = pr.dhdt_m_per_s;
+  p.fluid = pr.fluid;
+  p.temperature_k = pr.temperature_k;
+  p.temperature_k_cell = pr.temperature_k_cell;
+  p.sigma1_m = pr.sigma1_m;
+  p.sigma2_m = pr.sigma2_m;
+  FilmSolution& q = k.second;
+  q.p_pa = sol.p_pa;
+  q.rho_kg_per_m3 = sol.rho_kg_per_m3;
+  q.theta = sol.theta;
+  q.patch_pressure_flow_w = sol.patch_pressure_flow_w;
+  q.face_mass_flow_kg_per_s = sol.face_mass_flow_kg_per_s;
+  q.cell_squeeze_mass_kg_per_s = sol.cell_squeeze_mass_kg_per_s;
+  q.summary = sol.summary;
+  return k;
 }
 
 ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGrid& gg, const FilmProblem& pr,
@@ -480,7 +488,7 @@ ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGr
   std::string err;
   if (!zo.IsValid(&err)) { R.message = err; return R; }
   const StructuredGrid& G = gg.grid;
-  if (pr.cell_patch.empty()) {  // kept by keep_for_zoom: the labels and boundaries are the gap grid's
+  if (pr.cell_patch.empty()) {  // kept by kept_for_zoom: the labels and boundaries are the gap grid's
     FilmProblem full = pr;
     full.cell_patch = gg.cell_patch;
     full.boundary_fraction = gg.boundary_fraction;

@@ -17,6 +17,7 @@
 // film force, the flows into the drain and every other metric converge on the
 // face grid already.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "egm/design.hpp"
@@ -85,10 +86,10 @@ ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGr
                               const FilmSolution& sol, const FilmOptions& fo, double omega_rad_per_s,
                               const ZoomOptions& zo = {});
 
-// Clears what zoom_leakage_power does not read of a solved film (warm
-// starts, responses, fields; the fluid fraction stays), and the labels and boundary fractions it then
-// takes from the gap grid, to keep a period's films for it at less memory.
-// (The problem must have had the gap grid's own labels and boundaries.)
-void keep_for_zoom(FilmProblem& pr, FilmSolution& sol);
+// A copy of what zoom_leakage_power reads of a solved film (no warm starts,
+// responses or other fields), less the labels and boundary fractions, which it
+// then takes from the gap grid: to keep a period's films for it at less
+// memory. (The problem must have had the gap grid's own labels and boundaries.)
+std::pair<FilmProblem, FilmSolution> kept_for_zoom(const FilmProblem& pr, const FilmSolution& sol);
 
 }  // namespace egm
