@@ -7,6 +7,7 @@
 
 #include "egm/design_io.hpp"
 #include "egm/fixed_gap.hpp"
+#include "egm/film.hpp"
 #include "egm/gap.hpp"
 #include "egm/gear.hpp"
 
@@ -19,12 +20,15 @@ Design load(const char* c) { return load_design(kDesigns + c + ".toml"); }
 
 // Theoretical displacement from the geometry, V = 2 pi b (R^2 - (d/2)^2 - p_b^2/12)
 // (Ivantysyn & Ivantysynova), against each design's stated value (seed Table 1.1).
-TEST(Geometry, DisplacementMatchesStatedWithinOnePercent) {
-  constexpr double kRelTol = 0.01;  // of the stated displacement
-  for (const char* c : {"case1a", "case1b", "case2", "case3"}) {
+// Our face widths and profile shifts were chosen to match the stated values
+// (REFERENCE_CASES.md); each tolerance is ~2.5x what that choice leaves
+// (measured -1.8e-4, -1.6e-3, -1.0e-3, -9.5e-4 of the stated displacement).
+TEST(Geometry, DisplacementMatchesStated) {
+  const std::pair<const char*, double> cases[] = {{"case1a", 5e-4}, {"case1b", 4e-3}, {"case2", 2.5e-3}, {"case3", 2.5e-3}};
+  for (const auto& [c, rel_tol] : cases) {
     const Design d = load(c);
     const GearPair pair(d.gears);
-    EXPECT_NEAR(pair.displacement_m3() / d.stated_displacement_m3, 1.0, kRelTol) << c;
+    EXPECT_NEAR(pair.displacement_m3() / d.stated_displacement_m3, 1.0, rel_tol) << c;
   }
 }
 
@@ -151,6 +155,35 @@ TEST(GapGrid, AreasAddUpAndConverge) {
     EXPECT_LT(err[2], err[1] / 2) << "gear " << gear;
     EXPECT_LT(err[3], err[2] / 2) << "gear " << gear;
     EXPECT_LT(err[3], 1e-3) << "gear " << gear;
+  }
+}
+
+// Every film cell's area (the cell plus its cut-cell strips, the area the
+// film equation, the shear and the energy equation use) is positive: where
+// the boundary cuts deep into a cell from two or three sides the strips can
+// remove more than the cell (down to -0.35 of it, a few cells per pitch),
+// and that cell is held at FilmProblem::kMinFilmAreaFraction of its own
+// area. The four machines at the march's 16 angles per pitch, both gears.
+TEST(GapGrid, FilmAreasArePositive) {
+  for (const char* c : {"case1a", "case1b", "case2", "case3"}) {
+    const Design d = load(c);
+    const GearPair pair(d.gears);
+    int held = 0;
+    for (int s = 0; s < 16; ++s)
+      for (int g = 0; g < 2; ++g) {
+        const GapGrid gg = build_gap_grid(d, pair, g, 2 * kPi / pair.gear().teeth() * (s + 1) / 16, GridOptions{});
+        FilmProblem pr;
+        pr.grid = &gg.grid;
+        pr.cell_patch = gg.cell_patch;
+        pr.boundary_fraction = gg.boundary_fraction;
+        for (int k = 0; k < gg.grid.cells(); ++k) {
+          if (gg.cell_patch[k] != kFilmCell) continue;
+          const double cell = gg.grid.area(k % gg.grid.n_xi());
+          EXPECT_GE(pr.film_area(k), FilmProblem::kMinFilmAreaFraction * cell) << c << " cell " << k;
+          if (pr.film_area(k) == FilmProblem::kMinFilmAreaFraction * cell) ++held;
+        }
+      }
+    std::printf("  %s: %d film cells held at the least area over a pitch\n", c, held);
   }
 }
 

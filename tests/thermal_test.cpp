@@ -227,17 +227,43 @@ TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   const Metrics& m = r.metrics;
   EXPECT_LE(m.temperature_change_k, o.thermal_tolerance_k);
-  constexpr double kBalanceTol = 1e-2;  // of the heat generated (issue: 1 %)
+  // The discrete energy balance is exact (egm/thermal.hpp): generated =
+  // convected + conducted to round-off, per step and over the period
+  // (measured 3.2e-14 and at worst 1.9e-13 of the heat generated).
+  constexpr double kBalanceTol = 1e-12;  // of the heat generated: round-off
   EXPECT_LT(m.heat_balance_error, kBalanceTol);
   for (const StepRecord& s : r.last_period) {
     const double out = s.heat_convected_w + s.heat_to_solids_w;
-    EXPECT_NEAR(s.heat_generated_w, out, 1e-8 * s.heat_generated_w);  // exact per step
+    EXPECT_NEAR(s.heat_generated_w, out, kBalanceTol * s.heat_generated_w);
   }
-  constexpr double kPowerTol = 0.05;  // flow-factor dissipation vs shear + leakage + friction power
+  // The heat generated (the flow-factor dissipation integrals) against the
+  // mechanical power the gap absorbs (shear + leakage + friction): two
+  // different sums of the same energy, apart by the discretisation of the
+  // pressure-flow dissipation (measured 3.8e-4).
+  constexpr double kPowerTol = 1e-3;
   EXPECT_NEAR(m.heat_generated_w, m.total_power_w, kPowerTol * m.total_power_w);
   EXPECT_GT(m.max_film_temperature_k, m.mean_film_temperature_k);
   EXPECT_GT(m.mean_film_temperature_k, op.temperature_k);
   ASSERT_EQ(r.mean_temperature_k[0].size(), r.snapshot.gears[0].problem.h_m.size());
+}
+
+// Case 1B at 100 bar, 500 rpm with the default model: the thin corner
+// (0.7 um) meets film cells whose cut-cell strips once summed to a negative
+// area, and the energy equation then gave -117 K there. Now it converges,
+// and the film is nowhere colder than what flows into it: heat is only
+// generated in the film (the inlet and case at 50 C).
+TEST(ThermalEvaluate, LowSpeedCase1BStaysAboveItsInletTemperature) {
+  OperatingCondition op = case1b_op();
+  op.speed_rad_per_s = 500 * kPi / 30;
+  ModelOptions o;  // the command line's default model: JFO, contact, thermal
+  o.film.cavitation = CavitationModel::MassConserving;
+  const Result r = evaluate(load_design(kDesigns + "case1b.toml"), op, o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  EXPECT_GE(r.metrics.mean_film_temperature_k, op.temperature_k);
+  EXPECT_GT(r.metrics.max_film_temperature_k, op.temperature_k);
+  for (int g = 0; g < 2; ++g)
+    for (double T : r.snapshot.gears[g].thermal.temperature_k)
+      if (std::isfinite(T)) EXPECT_GE(T, op.temperature_k - 1e-9);
 }
 
 // Thermal deformation (PHYSICS.md §10, seed 2.19) in the full evaluation:
@@ -268,7 +294,7 @@ TEST(ThermalEvaluate, ThermalDeformationOfBushingAndGears) {
               m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
               m.gear_face_rise_max_k, m.max_film_temperature_k - 273.15, m.total_power_w,
               rigid.metrics.total_power_w, m.h_min_m * 1e6, rigid.metrics.h_min_m * 1e6, r.periods);
-  EXPECT_LT(m.heat_balance_error, 1e-2);
+  EXPECT_LT(m.heat_balance_error, 1e-12);  // exact to round-off (measured 1.5e-13)
   EXPECT_LE(m.thermal_deformation_change_m, o.thermal_deformation_tolerance_m);
   EXPECT_LT(m.thermal_deformation_min_m, 0);  // the hot faces grow towards each other somewhere
   EXPECT_GT(m.thermal_deformation_max_m - m.thermal_deformation_min_m, 0.05e-6);

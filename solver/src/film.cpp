@@ -124,13 +124,20 @@ std::string FilmProblem::check() const {
 
 double FilmProblem::film_area(int c) const {
   const StructuredGrid& G = *grid;
-  double a = G.area(c % G.n_xi());
-  if (boundary_fraction.empty()) return a;
+  const double cell = G.area(c % G.n_xi());
+  if (boundary_fraction.empty()) return cell;
+  double a = cell;
   for (int s = 0; s < 4; ++s) {
     const double f = boundary_fraction[4 * static_cast<std::size_t>(c) + s];
     if (!std::isnan(f)) a += cut_strip_area(G, c, s, f);
   }
-  return a;
+  // Each side's strip is taken on its own: where the boundary cuts deep into
+  // a cell from two or three sides the strips can remove more than the cell
+  // (a few cells of a tooth's corner per pitch, down to -0.35 of the cell).
+  // A negative area would turn the cell's storage, shear and heat sources
+  // over (its film temperature fell below 0 K at Case 1B 100 bar 500 rpm);
+  // such a cell keeps kMinFilmAreaFraction of its own area.
+  return std::max(a, kMinFilmAreaFraction * cell);
 }
 
 FilmThicknessRange film_thickness_range(const FilmProblem& pr, const std::vector<double>& held) {

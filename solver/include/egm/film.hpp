@@ -129,7 +129,8 @@ struct FilmProblem {
   // A rectangle/annulus with every cell film and all edges walls; set what differs.
   static FilmProblem all_film(const StructuredGrid& g, const Fluid& f, double h_m);
   std::string check() const;                      // "" if consistent, else what is wrong
-  double film_area(int c) const;                  // cell area incl. cut-cell strips (m^2)
+  double film_area(int c) const;                  // cell area incl. cut-cell strips (m^2), >= kMinFilmAreaFraction of the cell
+  static constexpr double kMinFilmAreaFraction = 0.05;
 };
 
 struct FilmSolution {
