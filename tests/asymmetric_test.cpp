@@ -106,8 +106,10 @@ TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
     EXPECT_LE(s.block_residual, o.step_tolerance);
     EXPECT_LE(s.gear_residual, o.step_tolerance);
     EXPECT_EQ(s.verified_residual, std::max(s.block_residual, s.gear_residual));
-    const double fa = s.film_force_n + s.contact_force_n, fb = s.film_force_b_n + s.contact_force_b_n;
-    EXPECT_NEAR(fa / fb, 1.0, 1e-2);
+    // the gears' balance from the recorded loads (the verifying evaluation's):
+    // F_A - F_B within the step tolerance of the balance force
+    const double fa = s.film.force_n + s.contact.force_n, fb = s.film_force_b_n + s.contact_force_b_n;
+    EXPECT_LE(std::abs(fa - fb) / s.balance.force_n, o.step_tolerance);
     EXPECT_GT(s.hb_m, 0);
     EXPECT_GT(s.h_min_b_m, 0);
     // gap B is uniform (nominal gears: no shaping): h_B everywhere, h_B the
@@ -118,12 +120,9 @@ TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
   }
   std::printf("last period: largest block residual %.2e, gears' %.2e (step tolerance %.0e)\n", worst_block, worst_gear,
               o.step_tolerance);
-  // periodic in all four states
-  const StepRecord& first = r.last_period.front();
-  const StepRecord& last = r.last_period.back();
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(first.h_m[k], last.h_m[k], 0.01 * r.metrics.h_avg_m);
-  EXPECT_NEAR(first.hb_m, last.hb_m, 0.01 * r.metrics.gap_b.h_avg_m);
-  EXPECT_EQ(r.snapshot_state.hb_m, last.hb_m);
+  // periodic in all four states and every step in equilibrium, from outside the solver
+  egm_test::expect_periodic_equilibrium(d, case2_op(), o, r);
+  EXPECT_EQ(r.snapshot_state.hb_m, r.last_period.back().hb_m);
   // the machine is gap A + gap B, not twice one interface
   const Metrics& m = r.metrics;
   EXPECT_NEAR(m.machine_total_power_w, m.gap_a.total_power_w + m.gap_b.total_power_w, 1e-9);
@@ -163,7 +162,8 @@ TEST(Asymmetric, LargerBalanceAreaClosesTheSolidSideGap) {
   const double dbal = 0.05 / 1.05 * d.bushing.balance.hp_area_m2 * (case2_op().outlet_pressure_pa - kAtmosphere_Pa);
   const double dfb = (r1.metrics.gap_b.film_force_n + r1.metrics.gap_b.contact_force_n) -
                      (r0.metrics.gap_b.film_force_n + r0.metrics.gap_b.contact_force_n);
-  EXPECT_NEAR(dfb / dbal, 1.0, 0.02) << dfb << " N against " << dbal << " N";
+  // measured 9.5e-6 (both states' equilibria hold to the step tolerance, 1e-4 of the balance force)
+  EXPECT_NEAR(dfb / dbal, 1.0, 3e-5) << dfb << " N against " << dbal << " N";
   EXPECT_LT(mean_hb(r1), mean_hb(r0));
   EXPECT_GT(r1.metrics.gap_b.film_force_n + r1.metrics.gap_b.contact_force_n,
             r0.metrics.gap_b.film_force_n + r0.metrics.gap_b.contact_force_n);

@@ -10,6 +10,7 @@
 
 #include "egm/design_io.hpp"
 #include "egm/evaluate.hpp"
+#include "test_support.hpp"
 
 using namespace egm;
 namespace fs = std::filesystem;
@@ -29,37 +30,58 @@ ModelOptions fast() {
 }
 }  // namespace
 
-// Case 1B at 100 bar, 1000 rpm: converges to a periodic state in which every
-// step is in equilibrium (PHYSICS.md §11-§12).
-TEST(Evaluate, Case1BConvergesToPeriodicEquilibrium) {
+// Case 1B at 100 bar, 1000 rpm, the command line's default model (mixed
+// film, contact, JFO, thermal): a periodic state in which every step is in equilibrium, checked
+// from outside the solver (egm_test::expect_periodic_equilibrium: the loads
+// the records hold, and one more period marched from the reported end state).
+TEST(Evaluate, Case1BPeriodicStateHoldsWhenCheckedIndependently) {
   const Design d = load_design(kDesigns + "case1b.toml");
-  const ModelOptions o = fast();
+  ModelOptions o;
+  o.film.cavitation = CavitationModel::MassConserving;
+  o.verify_step_equilibrium = true;
   const Result r = evaluate(d, op_at(100, 1000), o);
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
-  EXPECT_LE(r.periodic_error, o.periodic_tolerance);
-  ASSERT_EQ(r.last_period.size(), static_cast<std::size_t>(o.steps_per_period));
-  for (const StepRecord& s : r.last_period) {
-    // equilibrium residual of the accepted step (before its last small
-    // correction): far below the forces involved
-    EXPECT_LT(s.residual, 1e-2);
-    EXPECT_GT(s.h_min_m, 0);
-    EXPECT_GE(s.gni, 0);
-    EXPECT_LT(s.gni, 1);
-    // forces balance: film + contact + face (tooth spaces, grooves) = balance, to 1 %
-    EXPECT_NEAR((s.film_force_n + s.contact_force_n + s.face_force_n) / s.balance_force_n, 1.0, 1e-2);
-  }
-  // periodic: the period's end state equals its start within the tolerance
-  const StepRecord& first = r.last_period.front();
-  const StepRecord& last = r.last_period.back();
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(first.h_m[k], last.h_m[k], 0.01 * r.metrics.h_avg_m);
-  // metrics are what they claim
-  EXPECT_NEAR(r.metrics.total_power_w, r.metrics.shear_power_w + r.metrics.leakage_power_w, 1e-12);
-  EXPECT_NEAR(r.metrics.machine_total_power_w, 2 * r.metrics.total_power_w, 1e-9);
+  double drift = 0;
+  const Result again = egm_test::expect_periodic_equilibrium(d, op_at(100, 1000), o, r, &drift);
+  // within the tolerance the drift is a few % of it (measured 4.4e-5 of the gap)
+  EXPECT_LT(drift, 0.1 * o.periodic_tolerance);
+  // The re-marched period's metrics: the same state, so the same numbers
+  // (measured: total power 4.8e-4, drain leakage 1.4e-4 apart, peak film
+  // temperature 0.051 K; the temperatures were updated once in between)
+  std::printf("  re-marched period against the last: total power %.2e, drain leakage %.2e, peak film temperature %.3f K\n",
+              again.metrics.total_power_w / r.metrics.total_power_w - 1,
+              again.metrics.drain_leakage_m3_per_s / r.metrics.drain_leakage_m3_per_s - 1,
+              again.metrics.max_film_temperature_k - r.metrics.max_film_temperature_k);
+  EXPECT_NEAR(again.metrics.total_power_w / r.metrics.total_power_w, 1.0, 1e-3);
+  EXPECT_NEAR(again.metrics.drain_leakage_m3_per_s / r.metrics.drain_leakage_m3_per_s, 1.0, 4e-4);
+  EXPECT_NEAR(again.metrics.max_film_temperature_k, r.metrics.max_film_temperature_k, 0.15);
   EXPECT_GT(r.metrics.drain_leakage_m3_per_s, 0);
   EXPECT_LE(r.metrics.h_min_m, r.metrics.h_avg_m);
   EXPECT_LE(r.metrics.h_avg_m, r.metrics.h_max_m);
-  EXPECT_GT(r.metrics.eta_hm, 0.5);
-  EXPECT_LT(r.metrics.eta_hm, 1.0);
+}
+
+// The check above can fail: a state that is not periodic (the end state
+// moved by 10 % of the gap) does not come back within the tolerance, and a
+// record whose balance load is off by 1 % is not in equilibrium.
+TEST(Evaluate, PeriodicityCheckRejectsAPerturbedState) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  ModelOptions o = fast();
+  o.verify_step_equilibrium = true;
+  const Result r = evaluate(d, op_at(100, 1000), o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  auto moved = std::make_shared<MarchState>(*r.end_state);
+  moved->bushing.h1_m *= 1.10;
+  ModelOptions again = o;
+  again.restart = moved;
+  again.max_periods = 1;
+  const Result p = evaluate(d, op_at(100, 1000), again);
+  ASSERT_FALSE(p.last_period.empty()) << p.message;
+  const double hbar = (moved->bushing.h0_m + moved->bushing.h1_m + moved->bushing.h2_m) / 3;
+  EXPECT_GT(std::abs(p.last_period.back().h_m[1] - moved->bushing.h1_m), o.periodic_tolerance * hbar);
+  for (const StepRecord& s : r.last_period) {
+    const double rf = s.film.force_n + s.contact.force_n + s.face.force_n - 1.01 * s.balance.force_n;
+    EXPECT_GT(std::abs(rf) / s.balance.force_n, 10 * o.step_tolerance);
+  }
 }
 
 // More HP balance area presses the bushing harder: a thinner film, less
@@ -103,15 +125,31 @@ TEST(Evaluate, CommandWritesSummaryHistoryAndMaps) {
   std::ifstream in(out / "summary.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["status"], "converged");
-  EXPECT_GT(j["interface"]["shear_power_w"].get<double>(), 0);
-  EXPECT_GT(j["gap"]["h_min_um"].get<double>(), 0);
-  // the leakage power with the mesh zones refined, and the face grid's alone
-  // (they differ: the zones hold the lands narrower than a cell)
+  // summary.json holds what the same evaluation gives in process (the
+  // command's switches map onto these options)
+  ModelOptions o;
+  o.film.cavitation = CavitationModel::None;
+  const Result r = evaluate(load_design(kDesigns + "case1b.toml"), op_at(100, 1000), o);
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  const auto& jf = j["interface"];
+  constexpr double kRelTol = 1e-12;  // (JSON keeps 17 digits; the same computation)
+  EXPECT_NEAR(jf["shear_power_w"].get<double>() / r.metrics.shear_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["contact_friction_power_w"].get<double>() / r.metrics.contact_friction_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["leakage_power_w"].get<double>() / r.metrics.leakage_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["total_power_w"].get<double>() / r.metrics.total_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["drain_leakage_l_per_min"].get<double>() / (r.metrics.drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
+  EXPECT_NEAR(j["gap"]["h_min_um"].get<double>() / (r.metrics.h_min_m * 1e6), 1.0, kRelTol);
+  EXPECT_NEAR(j["gap"]["gni_mean"].get<double>() / r.metrics.gni, 1.0, kRelTol);
+  EXPECT_NEAR(j["machine"]["total_power_w"].get<double>() / r.metrics.machine_total_power_w, 1.0, kRelTol);
+  // The leakage power with the mesh zones refined, and the face grid's alone:
+  // the face grid misses the flow of the lands narrower than a cell, which
+  // only adds dissipation, so the zones' value is larger (measured 1.56x here,
+  // without a cavitation model; 1.35x with the JFO)
   const auto& zoom = j["leakage_power_zoom"];
   EXPECT_TRUE(zoom["enabled"].get<bool>());
   EXPECT_EQ(zoom["failed_gear_steps"].get<int>(), 0);
   EXPECT_GT(zoom["levels"].get<int>(), 0);
-  EXPECT_NE(j["interface"]["leakage_power_w"].get<double>(), j["interface"]["leakage_power_face_grid_w"].get<double>());
+  EXPECT_NEAR(jf["leakage_power_w"].get<double>() / jf["leakage_power_face_grid_w"].get<double>(), 1.56, 0.05);
   // history: a header and one row per step of every period, the face grid's
   // leakage power in the last column
   std::ifstream h(out / "history.csv");

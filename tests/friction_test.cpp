@@ -244,7 +244,7 @@ TEST(FrictionMarch, NoFrictionTableChangesNothing) {
   for (std::size_t k = 0; k < a.history.size(); ++k)
     for (int i = 0; i < 3; ++i) EXPECT_EQ(a.history[k].h_m[i], b.history[k].h_m[i]);
   EXPECT_EQ(a.metrics.total_power_w, b.metrics.total_power_w);
-  for (const StepRecord& s : b.history) EXPECT_EQ(s.friction_force_n, 0.0);
+  for (const StepRecord& s : b.history) EXPECT_EQ(s.friction.force_n, 0.0);
 }
 
 // With casing friction the Newton march still reaches the periodic state,
@@ -281,7 +281,7 @@ TEST(FrictionMarch, ConvergesToPeriodicStateWithoutChatter) {
     for (const StepRecord& s : r.last_period) {
       EXPECT_LT(s.residual, 1e-2) << "mu " << mu;
       EXPECT_LE(s.iterations, 3) << "mu " << mu << ": the step's Newton converges quickly";
-      fmax = std::max(fmax, std::abs(s.friction_force_n));
+      fmax = std::max(fmax, std::abs(s.friction.force_n));
     }
     EXPECT_GT(fmax, 0) << "friction acts";
     EXPECT_LE(sign_changes(r), sign_changes(free)) << "mu " << mu;

@@ -258,7 +258,7 @@ TEST(Sequence, NosePressureLoadsTheLpArea) {
   const Balance& bal = d.bushing.balance;
   const double p_nose = op.inlet_pressure_pa + 0.3 * (op.outlet_pressure_pa - op.inlet_pressure_pa);
   const double expect = (op.outlet_pressure_pa - op.case_pressure_pa) * bal.hp_area_m2 + (p_nose - op.case_pressure_pa) * bal.lp_area_m2;
-  EXPECT_NEAR(b.last_period.front().balance_force_n / expect, 1.0, 1e-12);
+  EXPECT_NEAR(b.last_period.front().balance.force_n / expect, 1.0, 1e-12);
   EXPECT_LT(b.metrics.h_avg_m, a.metrics.h_avg_m);
 }
 

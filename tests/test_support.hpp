@@ -3,6 +3,10 @@
 // folder under the build tree, and design files with one textual change.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +14,8 @@
 
 #include "egm/design.hpp"
 #include "egm/design_io.hpp"
+#include "egm/evaluate.hpp"
+#include "egm/gear.hpp"
 #include "egm/input_error.hpp"
 
 namespace egm_test {
@@ -73,6 +79,68 @@ inline std::string design_error(const std::string& path) {
     return e.what();
   }
   return "";
+}
+
+// The full evaluation's contract, checked from outside the solver
+// (PHYSICS.md §11-§12):
+// (1) every step of the last period is in equilibrium: from the loads the
+//     record holds (with ModelOptions::verify_step_equilibrium, those of an
+//     evaluation at the step's final state and rates), film + contact + face
+//     - balance - friction vanishes in the force and both first moments, to
+//     step_tolerance of the balance force (of the balance force x (d + R) for
+//     the moments: the solver's own scales);
+// (2) the state is periodic: marching one more period from the reported end
+//     state (gaps, rates, every step's deformation and temperatures) returns
+//     to it within periodic_tolerance of the mean gap.
+// The bushing approaches its periodic state slowly (squeeze damping against
+// the film's stiffness: Case 1B moves ~3 % of its distance to it per
+// period), so a state within the tolerance drifts far less than the
+// tolerance in one period; *drift gets the largest drift / mean gap for a
+// sharper bound where a test knows its case. Returns the re-marched result.
+inline egm::Result expect_periodic_equilibrium(const egm::Design& d, const egm::OperatingCondition& op,
+                                               const egm::ModelOptions& o, const egm::Result& r,
+                                               double* drift = nullptr) {
+  using namespace egm;
+  EXPECT_TRUE(o.verify_step_equilibrium) << "test setup: the records' loads must be the final states'";
+  EXPECT_EQ(r.last_period.size(), static_cast<std::size_t>(o.steps_per_period));
+  const GearPair pair(d.gears);
+  const double arm = pair.centre_distance() + pair.gear().tip_radius();
+  for (const StepRecord& s : r.last_period) {
+    const double scale = std::abs(s.balance.force_n);
+    const double rf = s.film.force_n + s.contact.force_n + s.face.force_n - s.balance.force_n - s.friction.force_n;
+    const double ry = s.film.first_moment_y_nm + s.contact.first_moment_y_nm + s.face.first_moment_y_nm -
+                      s.balance.first_moment_y_nm - s.friction.first_moment_y_nm;
+    const double rx = s.film.first_moment_x_nm + s.contact.first_moment_x_nm + s.face.first_moment_x_nm -
+                      s.balance.first_moment_x_nm - s.friction.first_moment_x_nm;
+    EXPECT_LE(std::abs(rf) / scale, o.step_tolerance) << "force, step at " << s.phi_deg << " deg";
+    EXPECT_LE(std::abs(ry) / (scale * arm), o.step_tolerance) << "moment about x, step at " << s.phi_deg << " deg";
+    EXPECT_LE(std::abs(rx) / (scale * arm), o.step_tolerance) << "moment about y, step at " << s.phi_deg << " deg";
+  }
+  EXPECT_TRUE(r.end_state) << "a march that ran to its end reports its end state";
+  if (!r.end_state) return {};
+  ModelOptions again = o;
+  again.restart = r.end_state;
+  again.max_periods = 1;
+  const Result p = evaluate(d, op, again);
+  EXPECT_NE(p.status, EvalStatus::Failed) << p.message;
+  if (p.last_period.empty()) return p;
+  const BushingState& a = r.end_state->bushing;
+  const StepRecord& e = p.last_period.back();
+  const double h_end[3] = {a.h0_m, a.h1_m, a.h2_m};
+  const double hbar = (a.h0_m + a.h1_m + a.h2_m) / 3;
+  double worst = 0;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(std::abs(e.h_m[k] - h_end[k]), o.periodic_tolerance * hbar) << "h" << k << " after one more period";
+    worst = std::max(worst, std::abs(e.h_m[k] - h_end[k]) / hbar);
+  }
+  if (d.asymmetric()) {
+    EXPECT_LE(std::abs(e.hb_m - a.hb_m), o.periodic_tolerance * hbar) << "h_B after one more period";
+    worst = std::max(worst, std::abs(e.hb_m - a.hb_m) / hbar);
+  }
+  std::printf("  one more period from the end state: largest drift %.3g of the mean gap (tolerance %.3g)\n", worst,
+              o.periodic_tolerance);
+  if (drift) *drift = worst;
+  return p;
 }
 
 }  // namespace egm_test

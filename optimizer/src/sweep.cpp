@@ -525,7 +525,7 @@ int run_sequence(const SweepStudy& st, const egm::Design& base, const SweepArgs&
       const egm::Result& r = rs[k];
       if (r.status == egm::EvalStatus::Failed) ok = false;
       double fmax = 0;
-      for (const egm::StepRecord& s : r.last_period) fmax = std::max(fmax, std::abs(s.friction_force_n));
+      for (const egm::StepRecord& s : r.last_period) fmax = std::max(fmax, std::abs(s.friction.force_n));
       const double nose = leg.nose_pressure_percent.empty() ? 100 * designs[i].bushing.balance.lp_pressure_fraction
                           : leg.nose_pressure_percent[leg.nose_pressure_percent.size() == 1 ? 0 : k];
       conds.push_back({{"pressure_bar", bar}, {"nose_pressure_percent", nose}, {"status", egm::to_string(r.status)}, {"message", r.message},

@@ -206,6 +206,8 @@ Vec3 external_face_load(const Design& d, const GearPair& pair, const StepGeometr
   return F;
 }
 
+AxialLoad axial_load(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
 // Per-cell fields of a step's deformable faces, on the gears' grids: gap A's
 // drive and driven gear and, N = 4, gap B's (indices 2, 3).
 template <int N>
@@ -222,7 +224,9 @@ struct StepEval {
   MatN<N> damping = MatN<N>::Zero();   // d(film load)/d(rates)
   MatN<N> contact_stiffness = MatN<N>::Zero();
   MatN<N> film_stiffness = MatN<N>::Zero();   // d(film load)/dh, rates held
-  double film_force = 0, contact_force = 0, contact_area = 0, contact_friction_power = 0;
+  // gap A's film and contact loads on the bushing: [F, sum F y, sum F x]
+  Vec3 film_load = Vec3::Zero(), contact_load = Vec3::Zero();
+  double contact_area = 0, contact_friction_power = 0;
   double friction_force = 0;     // casing friction F(dh0/dt), resisting the motion (Eq. 3.41)
   std::array<FilmProblem, 2> problem;
   std::array<FilmSolution, 2> film;
@@ -483,8 +487,8 @@ class Marcher {
       }
       E.u_new = std::move(un);
     }
-    E.film_force = film[0];
-    E.contact_force = contact[0];
+    E.film_load = film;
+    E.contact_load = contact;
     if constexpr (N == 3) {
       E.damping = damping;
       E.film_stiffness = film_stiffness;
@@ -1035,6 +1039,56 @@ class Marcher {
     }
   }
   bool has_deformation(int step) const { return !u_[step][0].empty(); }
+
+  // What the steps carry from one period to the next (MarchState): each
+  // step's elastic deformation, temperatures and thermal deformation, and
+  // the face temperature rises behind the thermal deformation.
+  void export_fields(MarchState* st) const {
+    const int nsteps = o_.steps_per_period;
+    st->elastic_deformation_m.assign(nsteps, {});
+    st->film_temperature_k.assign(nsteps, {});
+    st->thermal_deformation_m.assign(nsteps, {});
+    for (int s = 0; s < nsteps; ++s)
+      for (int f = 0; f < kFaces; ++f) {
+        st->elastic_deformation_m[s][f] = u_[s][f];
+        st->film_temperature_k[s][f] = T_[s][f];
+        st->thermal_deformation_m[s][f] = uT_[s][f];
+      }
+    for (int gap = 0; gap < kGaps; ++gap) st->bearing_face_rise_k[gap].assign(dTb_[gap].begin(), dTb_[gap].end());
+    for (int f = 0; f < kFaces; ++f) st->gear_face_rise_k[f].assign(dTg_[f].begin(), dTg_[f].end());
+  }
+  // The same back, for a restart; "" if it fits this march, else why not.
+  std::string import_fields(const MarchState& st) {
+    const int nsteps = o_.steps_per_period;
+    for (const auto* field : {&st.elastic_deformation_m, &st.film_temperature_k, &st.thermal_deformation_m})
+      if (static_cast<int>(field->size()) != nsteps)
+        return "the state has " + std::to_string(field->size()) + " steps per period, the options " + std::to_string(nsteps);
+    for (int s = 0; s < nsteps; ++s)
+      for (int f = 0; f < 4; ++f) {
+        const std::size_t cells = f < kFaces ? geometry(s).gg[f % 2]->grid.cells() : 0;
+        for (const auto* field : {&st.elastic_deformation_m, &st.film_temperature_k, &st.thermal_deformation_m}) {
+          const std::size_t k = (*field)[s][f].size();
+          if (k != 0 && k != cells) return "a step's field has " + std::to_string(k) + " cells, its grid " + std::to_string(cells);
+        }
+      }
+    for (int gap = 0; gap < kGaps; ++gap)
+      if (st.bearing_face_rise_k[gap].size() != static_cast<std::size_t>(dTb_[gap].size()))
+        return "the bearing's face temperature rises do not fit its panels (another model?)";
+    for (int f = 0; f < kFaces; ++f)
+      if (st.gear_face_rise_k[f].size() != static_cast<std::size_t>(dTg_[f].size()))
+        return "the gears' face temperature rises do not fit their panels (another model?)";
+    for (int s = 0; s < nsteps; ++s)
+      for (int f = 0; f < kFaces; ++f) {
+        if (o_.deformation && o_.elastic) u_[s][f] = st.elastic_deformation_m[s][f];
+        if (o_.thermal) T_[s][f] = st.film_temperature_k[s][f];
+        if (thermal_deformation()) uT_[s][f] = st.thermal_deformation_m[s][f];
+      }
+    for (int gap = 0; gap < kGaps; ++gap)
+      dTb_[gap] = Eigen::Map<const Eigen::VectorXd>(st.bearing_face_rise_k[gap].data(), dTb_[gap].size());
+    for (int f = 0; f < kFaces; ++f)
+      dTg_[f] = Eigen::Map<const Eigen::VectorXd>(st.gear_face_rise_k[f].data(), dTg_[f].size());
+    return "";
+  }
   // After an EHD update whose evaluation failed (a film solve that does not
   // converge where the update closed a corner of the gap): go half way back
   // to the last deformation that evaluated, and restart the acceleration
@@ -1060,6 +1114,8 @@ class Marcher {
   // casing friction at rates r (0 without): at the step's final rates, which a
   // last small Newton correction may have moved from the evaluated ones
   double friction_force(const Vec& r) const { return friction_ ? friction_->force_n(block_velocity(r)) : 0.0; }
+  // (1, y, x) of the point the casing friction acts at (zero without it)
+  const Vec3& friction_lever() const { return friction_w_; }
   double dt() const { return dt_; }
   double period() const { return period_s_; }
   int film_solves() const { return film_solves_; }
@@ -1129,10 +1185,17 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     }
     Marcher<N> M(d, op, o);
     const int nsteps = o.steps_per_period;
+    // where the march starts: a restart's state, the given initial state, or the uniform gap
+    const std::optional<BushingState> start = o.restart ? std::optional<BushingState>(o.restart->bushing) : o.initial_state;
+    if (o.restart) {
+      const std::string why = M.import_fields(*o.restart);
+      if (!why.empty()) { res.message = "options: restart: " + why; return res; }
+    }
+    // the quasi-static settling before the march (not from a restart, which is where a march stopped)
+    const bool settle = o.quasi_static_start && !o.restart;
     Vec h_start;
-    h_start.template head<3>() = o.initial_state ? Vec3(o.initial_state->h0_m, o.initial_state->h1_m, o.initial_state->h2_m)
-                                                 : Vec3::Constant(o.initial_gap_m);
-    if constexpr (N == 4) h_start[3] = o.initial_state ? o.initial_state->hb_m : o.initial_gap_m;
+    h_start.template head<3>() = start ? Vec3(start->h0_m, start->h1_m, start->h2_m) : Vec3::Constant(o.initial_gap_m);
+    if constexpr (N == 4) h_start[3] = start ? start->hb_m : o.initial_gap_m;
     Vec h = h_start;
     Mat B = Mat::Zero();
     Vec last_G = Vec::Zero(), last_start = Vec::Zero();
@@ -1165,7 +1228,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // Thermal: settle, solve the temperature at every step at the settled
     // state (quasi-static), settle again, until the temperatures change less
     // than the tolerance (or max_thermal_settling rounds).
-    const int rounds = !o.quasi_static_start ? 0 : o.thermal ? o.max_thermal_settling : 1;
+    const int rounds = !settle ? 0 : o.thermal ? o.max_thermal_settling : 1;
     std::vector<StepEval<N>> settled(nsteps);  // the settling steps' last evaluations (thermal)
     for (int round = 0; round < rounds; ++round) {
     // after a temperature update the state is near its equilibrium: start
@@ -1291,7 +1354,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // the march's once-per-period updates finish the coupling
     if (dT <= 4 * o.thermal_tolerance_k) break;
     }
-    if (o.thermal && stride > 1 && o.quasi_static_start) {
+    if (o.thermal && stride > 1 && settle) {
       // the other steps: from the nearest settling step, turned with the gear,
       // then one quasi-static solve of their own at the settled state
       for (int s = 0; s < nsteps; ++s)
@@ -1306,7 +1369,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         M.set_temperature(s, Ts);
       }
     }
-    if (o.deformation && o.elastic && stride > 1 && o.quasi_static_start) {
+    if (o.deformation && o.elastic && stride > 1 && settle) {
       // The settling computed the deformation of its steps only. The others
       // start from the nearest settling step's, turned with the gear: a
       // bushing bent open by ~10 um lets the rigid plane settle below zero at
@@ -1344,10 +1407,9 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     // Phase 2: march full periods by backward Euler; Newton/Broyden on the
     // period map G(h_start) = h_end - h_start until periodic.
     Vec rate = Vec::Zero();
-    if (o.initial_state && !o.quasi_static_start)  // the carried state's motion predicts the first step
-    {
-      rate.template head<3>() = Vec3(o.initial_state->dh0_m_per_s, o.initial_state->dh1_m_per_s, o.initial_state->dh2_m_per_s);
-      if constexpr (N == 4) rate[3] = o.initial_state->dhb_m_per_s;
+    if (start && !settle) {  // the carried state's motion predicts the first step
+      rate.template head<3>() = Vec3(start->dh0_m_per_s, start->dh1_m_per_s, start->dh2_m_per_s);
+      if constexpr (N == 4) rate[3] = start->dhb_m_per_s;
     }
     for (int per = 0; per < o.max_periods; ++per) {
       res.periods = per + 1;
@@ -1427,20 +1489,27 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         rec.period = per + 1;
         rec.phi_deg = M.step_geometry(s).phi * 180 / kPi;
         for (int k = 0; k < 3; ++k) { rec.h_m[k] = h[k]; rec.dh_m_per_s[k] = rate[k]; }
-        rec.film_force_n = E.film_force;
-        rec.contact_force_n = E.contact_force;
-        rec.face_force_n = M.step_geometry(s).ext[0];
-        rec.balance_force_n = M.balance()[0];
-        rec.friction_force_n = M.friction_force(rate);
+        rec.film = axial_load(E.film_load);
+        rec.contact = axial_load(E.contact_load);
+        rec.face = axial_load(M.step_geometry(s).ext);
+        rec.balance = axial_load(M.balance());
+        rec.friction = axial_load(M.friction_force(rate) * M.friction_lever());
         rec.residual = M.norm(E.residual);
         if (o.verify_step_equilibrium) {
           // the equilibrium at the step's final state and rates (E is the
-          // last evaluation, before a last small accepted correction)
+          // last evaluation, before a last small accepted correction); its
+          // loads are the record's
           const StepEval<N> V = M.eval(s, h, rate, false);  // (a check: the deformation stays)
           if (V.ok) {
             rec.verified_residual = M.norm(V.residual);
             rec.block_residual = M.block_norm(V.residual);
             rec.gear_residual = M.gear_norm(V.residual);
+            rec.film = axial_load(V.film_load);
+            rec.contact = axial_load(V.contact_load);
+            if constexpr (N == 4) {
+              rec.film_force_b_n = V.film_force_b;
+              rec.contact_force_b_n = V.contact_force_b;
+            }
           } else {
             rec.verified_residual = std::numeric_limits<double>::infinity();
           }
@@ -1476,14 +1545,17 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         };
         for (int g = 0; g < 2; ++g) keep(g, E.problem[g], E.film[g]);
         rec.shear_power_w = fr.shear_power_w + E.contact_friction_power;
+        rec.contact_friction_power_w = E.contact_friction_power;
         rec.torque_nm = fr.torque_nm + E.contact_friction_power / op.speed_rad_per_s;
         rec.cavitated_area_fraction = fr.cavitated_area_fraction;
         rec.net_flow_error = fr.net_flow_error;
         if constexpr (N == 4) {  // gap B and the gears' balance
           rec.hb_m = h[3];
           rec.dhb_m_per_s = rate[3];
-          rec.film_force_b_n = E.film_force_b;
-          rec.contact_force_b_n = E.contact_force_b;
+          if (!o.verify_step_equilibrium) {  // (else the verifying evaluation's, above)
+            rec.film_force_b_n = E.film_force_b;
+            rec.contact_force_b_n = E.contact_force_b;
+          }
           if (!o.verify_step_equilibrium) {
             rec.block_residual = M.block_norm(E.residual);
             rec.gear_residual = M.gear_norm(E.residual);
@@ -1498,6 +1570,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
           rec.drain_leakage_b_m3_per_s = fb.drain_leakage_m3_per_s;
           rec.leakage_power_b_w = fb.leakage_power_w;
           rec.shear_power_b_w = fb.shear_power_w + E.contact_friction_power_b;
+          rec.contact_friction_power_b_w = E.contact_friction_power_b;
           rec.torque_b_nm = fb.torque_nm + E.contact_friction_power_b / op.speed_rad_per_s;
           rec.cavitated_area_fraction_b = fb.cavitated_area_fraction;
           rec.net_flow_error = std::max(rec.net_flow_error, fb.net_flow_error);
@@ -1784,6 +1857,12 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     }
     res.last_period = period;
     res.film_solves = M.film_solves();
+    {
+      auto end = std::make_shared<MarchState>();
+      end->bushing = res.snapshot_state;  // the last step's state and rates: the end of the last period
+      M.export_fields(end.get());
+      res.end_state = std::move(end);
+    }
 
     // Metrics over the last period.
     Metrics& m = res.metrics;
@@ -1791,6 +1870,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     m.h_min_m = 1e9;
     for (const StepRecord& r : period) {
       m.shear_power_w += r.shear_power_w / n;
+      m.contact_friction_power_w += r.contact_friction_power_w / n;
       m.leakage_power_w += r.leakage_power_w / n;
       m.face_grid_leakage_power_w += r.face_grid_leakage_power_w / n;
       m.drain_leakage_m3_per_s += r.drain_leakage_m3_per_s / n;
@@ -1865,12 +1945,13 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
         a.h_min_m = std::min(a.h_min_m, r.h_min_m);
         a.h_avg_m += r.h_avg_m / n;
         a.h_max_m = std::max(a.h_max_m, r.h_max_m);
-        a.film_force_n += r.film_force_n / n;
-        a.contact_force_n += r.contact_force_n / n;
+        a.film_force_n += r.film.force_n / n;
+        a.contact_force_n += r.contact.force_n / n;
         b.h_min_m = std::min(b.h_min_m, r.h_min_b_m);
         b.h_avg_m += r.h_avg_b_m / n;
         b.h_max_m = std::max(b.h_max_m, r.h_max_b_m);
         b.shear_power_w += r.shear_power_b_w / n;
+        b.contact_friction_power_w += r.contact_friction_power_b_w / n;
         b.leakage_power_w += r.leakage_power_b_w / n;
         b.drain_leakage_m3_per_s += r.drain_leakage_b_m3_per_s / n;
         b.torque_nm += r.torque_b_nm / n;
@@ -1884,6 +1965,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       a.max_film_temperature_k = m.max_film_temperature_k;
       a.mean_film_temperature_k = m.mean_film_temperature_k;
       a.shear_power_w = m.shear_power_w;
+      a.contact_friction_power_w = m.contact_friction_power_w;
       a.leakage_power_w = m.leakage_power_w;
       a.total_power_w = m.total_power_w;
       a.drain_leakage_m3_per_s = m.drain_leakage_m3_per_s;

@@ -38,9 +38,32 @@ namespace egm {
 
 class DeformationModel;
 
+// The march's state at a period boundary, all it needs to go on marching
+// (ModelOptions::restart): the bushing's gaps and rates, and what each step
+// of the period carries from one period to the next -- its elastic
+// deformation, its film temperatures and its thermal deformation, per step
+// and face (gap A's drive and driven gear, then, asymmetric, gap B's; empty
+// where the model has none) -- and the solids' face temperature rises that
+// the thermal deformation comes from. JFO warm starts are not state (they
+// only speed the solves up) and are not kept.
+struct MarchState {
+  using Faces = std::array<std::vector<double>, 4>;
+  BushingState bushing;
+  std::vector<Faces> elastic_deformation_m, film_temperature_k, thermal_deformation_m;  // [step][face], per cell
+  std::array<std::vector<double>, 2> bearing_face_rise_k;  // per gap: the bushing's (A), the solid bearing's (B) face panels (K)
+  Faces gear_face_rise_k;                                  // per face: the gear's face panels (K)
+};
+
+// A load on the bushing along z and its first moments (the residual's
+// components): force (N), sum of F y (N m, the moment about the x axis)
+// and sum of F x (N m, minus the moment about the y axis).
+struct AxialLoad {
+  double force_n = 0, first_moment_y_nm = 0, first_moment_x_nm = 0;
+};
+
 struct ModelOptions {
   GridOptions grid;
-  FilmOptions film;                     // flow_factors (mixed) and cavitation (default JFO)
+  FilmOptions film;                     // flow_factors (mixed) and cavitation (FilmOptions': none; egmopt evaluate and studies: JFO)
   bool contact = true;                  // asperity contact (off: full film, no contact)
   // Elastic deformation through this model's influence matrices (null =
   // rigid): h = h_rigid + h_shape + u(p), iterated inside each step's Newton.
@@ -74,6 +97,14 @@ struct ModelOptions {
   // carried: temperatures, deformation and JFO warm starts begin afresh.
   // Absent: the uniform gap, as before.
   std::optional<BushingState> initial_state;
+  // Restart: go on marching from a state the march reported
+  // (Result::end_state): the bushing's gaps and rates and every step's
+  // deformation and temperatures, without settling (quasi_static_start is
+  // then ignored). The design, condition and the options that shape the
+  // fields (grid, steps per period, models) must be those it came from; a
+  // mismatch fails the evaluation with the reason. Takes precedence over
+  // initial_state.
+  std::shared_ptr<const MarchState> restart;
   // Phase 1, the quasi-static settling of the period-averaged equilibrium
   // (rates zero: casing friction does not act there) before the march. Off:
   // the march starts at the initial state itself, the physical motion from it.
@@ -136,13 +167,20 @@ struct StepRecord {
   double phi_deg = 0;
   double h_m[3] = {0, 0, 0};            // h0, h1, h2
   double dh_m_per_s[3] = {0, 0, 0};
-  double film_force_n = 0, contact_force_n = 0, face_force_n = 0, balance_force_n = 0;
-  double friction_force_n = 0;          // casing friction F(v) resisting the motion, v the axial velocity of the face centroid (bearing blocks, Eq. 3.41)
+  // The loads on the bushing (PHYSICS.md §11) of the step's evaluation
+  // (with verify_step_equilibrium: of the verifying one, at the final state):
+  // pushing it away, the film, the asperity contact and the face outside the
+  // film (tooth spaces, grooves); pushing it back, the balance areas and the
+  // casing friction F(v) resisting the motion (v the axial velocity of the
+  // face centroid; bearing blocks, Eq. 3.41). In equilibrium
+  // film + contact + face - balance - friction = 0 in all three components.
+  AxialLoad film, contact, face, balance, friction;
   double residual = 0;                  // of the step's equilibrium, relative
   double verified_residual = -1;        // at the step's final state (ModelOptions::verify_step_equilibrium; else -1)
   int iterations = 0;
   double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;
   double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
+  double contact_friction_power_w = 0;  // the asperity friction's part of shear_power_w (and its torque's of torque_nm)
   // the leakage power from the face grid alone; leakage_power_w has the mesh
   // zones refined (ModelOptions::zoom) in the last period only, elsewhere the same
   double face_grid_leakage_power_w = 0;
@@ -161,6 +199,7 @@ struct StepRecord {
   double block_residual = 0, gear_residual = 0;
   double h_min_b_m = 0, h_max_b_m = 0, h_avg_b_m = 0;
   double drain_leakage_b_m3_per_s = 0, leakage_power_b_w = 0, shear_power_b_w = 0, torque_b_nm = 0;
+  double contact_friction_power_b_w = 0;
   double contact_area_fraction_b = 0, cavitated_area_fraction_b = 0;
   double max_film_temperature_b_k = 0, mean_film_temperature_b_k = 0;  // thermal only
 };
@@ -169,6 +208,7 @@ struct StepRecord {
 struct GapMetrics {
   double h_min_m = 0, h_avg_m = 0, h_max_m = 0;
   double shear_power_w = 0, leakage_power_w = 0, total_power_w = 0;  // shear includes asperity friction
+  double contact_friction_power_w = 0;  // the asperity friction's part of shear_power_w
   double drain_leakage_m3_per_s = 0, torque_nm = 0;
   double film_force_n = 0, contact_force_n = 0;  // period means, on the gears' faces
   double contact_area_percent = 0, cavitated_area_percent = 0;
@@ -181,6 +221,8 @@ struct GapMetrics {
 };
 
 struct Metrics {                        // over the last period; per interface unless "machine"
+  // total = shear + leakage; shear_power_w holds the viscous shear and the
+  // asperity friction, contact_friction_power_w the friction's part of it
   double shear_power_w = 0, leakage_power_w = 0, contact_friction_power_w = 0, total_power_w = 0;
   double machine_total_power_w = 0;
   // the leakage power from the face grid alone (leakage_power_w: the mesh
@@ -241,6 +283,10 @@ struct Result {
   double snapshot_phi_rad = 0;
   BushingState snapshot_state;         // h and rates at the last step: a sequence's next initial_state
   BushingState start_state;            // where the march's first period started (after settling, if any)
+  // The state at the end of the last period marched (converged or not;
+  // empty if it failed): a restart from it (ModelOptions::restart) goes on
+  // where this evaluation stopped.
+  std::shared_ptr<const MarchState> end_state;
   // Period-averaged fields as the bushing sees them, on each gear's grid at the
   // end angle (a cell holds the mean over the period of whatever passed under
   // that bushing point): h, contact pressure, theta over the film passages

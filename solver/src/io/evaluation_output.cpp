@@ -45,6 +45,7 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                              {"wall_time_s", m.zoom_time_s}};
   j["end_state_um"] = {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6};
   j["interface"] = {{"shear_power_w", m.shear_power_w},
+                    {"contact_friction_power_w", m.contact_friction_power_w},
                     {"leakage_power_w", m.leakage_power_w},
                     {"leakage_power_face_grid_w", m.face_grid_leakage_power_w},
                     {"total_power_w", m.total_power_w},
@@ -90,7 +91,8 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
     // block); per gap here, "machine" is gap A + gap B
     auto gap = [](const GapMetrics& g) {
       return json{{"h_min_um", g.h_min_m * 1e6}, {"h_avg_um", g.h_avg_m * 1e6}, {"h_max_um", g.h_max_m * 1e6},
-                  {"shear_power_w", g.shear_power_w}, {"leakage_power_w", g.leakage_power_w},
+                  {"shear_power_w", g.shear_power_w}, {"contact_friction_power_w", g.contact_friction_power_w},
+                  {"leakage_power_w", g.leakage_power_w},
                   {"total_power_w", g.total_power_w}, {"drain_leakage_l_per_min", g.drain_leakage_m3_per_s * 6e4},
                   {"lateral_torque_nm", g.torque_nm}, {"film_force_n", g.film_force_n},
                   {"contact_force_n", g.contact_force_n}, {"contact_area_percent", g.contact_area_percent},
@@ -123,7 +125,7 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     if (!csv) throw std::runtime_error("cannot write '" + dir + "/history.csv'");
     csv << "period,shaft_angle_deg,h0_um,h1_um,h2_um,dh0_um_per_s,dh1_um_per_s,dh2_um_per_s,film_force_n,contact_force_n,"
            "face_force_n,balance_force_n,residual,iterations,h_min_um,h_avg_um,h_max_um,gni,drain_leakage_l_per_min,"
-           "leakage_power_w,shear_power_w,torque_nm,contact_area_percent,cavitated_area_percent,"
+           "leakage_power_w,shear_power_w,torque_nm,contact_friction_power_w,contact_area_percent,cavitated_area_percent,"
            "max_film_temperature_c,mean_film_temperature_c,heat_generated_w,heat_convected_w,heat_to_solids_w,friction_force_n";
     // asymmetric machines: gap B (solid bearing) and the balance of the gears
     const bool asym = r.metrics.asymmetric;
@@ -135,13 +137,14 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
     for (const StepRecord& s : r.history) {
       csv << s.period << ',' << s.phi_deg << ',' << s.h_m[0] * 1e6 << ',' << s.h_m[1] * 1e6 << ',' << s.h_m[2] * 1e6 << ','
           << s.dh_m_per_s[0] * 1e6 << ',' << s.dh_m_per_s[1] * 1e6 << ',' << s.dh_m_per_s[2] * 1e6 << ','
-          << s.film_force_n << ',' << s.contact_force_n << ',' << s.face_force_n << ',' << s.balance_force_n << ','
+          << s.film.force_n << ',' << s.contact.force_n << ',' << s.face.force_n << ',' << s.balance.force_n << ','
           << s.residual << ',' << s.iterations << ',' << s.h_min_m * 1e6 << ',' << s.h_avg_m * 1e6 << ','
           << s.h_max_m * 1e6 << ',' << s.gni << ',' << s.drain_leakage_m3_per_s * 6e4 << ',' << s.leakage_power_w << ','
-          << s.shear_power_w << ',' << s.torque_nm << ',' << 100 * s.contact_area_fraction << ','
+          << s.shear_power_w << ',' << s.torque_nm << ',' << s.contact_friction_power_w << ','
+          << 100 * s.contact_area_fraction << ','
           << 100 * s.cavitated_area_fraction << ',' << (o.thermal ? s.max_film_temperature_k - 273.15 : 0.0) << ','
           << (o.thermal ? s.mean_film_temperature_k - 273.15 : 0.0) << ',' << s.heat_generated_w << ','
-          << s.heat_convected_w << ',' << s.heat_to_solids_w << ',' << s.friction_force_n;
+          << s.heat_convected_w << ',' << s.heat_to_solids_w << ',' << s.friction.force_n;
       if (asym)
         csv << ',' << s.hb_m * 1e6 << ',' << s.dhb_m_per_s * 1e6 << ',' << s.film_force_b_n << ',' << s.contact_force_b_n
             << ',' << s.block_residual << ',' << s.gear_residual << ',' << s.h_min_b_m * 1e6 << ',' << s.h_avg_b_m * 1e6
