@@ -103,8 +103,10 @@ TEST(Ehd, MultiMaterialBlockDeformsMoreWithTheSamePattern) {
   const double corr = (sxy - sx * sy / n) / std::sqrt((sxx - sx * sx / n) * (syy - sy * sy / n));
   std::printf("  deformation range: lead bronze on aluminium %.3f um, lead bronze %.3f um (x %.3f); "
               "correlation of the deformation fields %.4f\n", multi * 1e6, single * 1e6, multi / single, corr);
-  EXPECT_GT(multi, 1.05 * single);
-  EXPECT_GT(corr, 0.95);
+  // measured x 1.309, correlation 0.99993: the same pattern, larger (the
+  // seed's qualitative finding; our numbers pinned at what they are)
+  EXPECT_NEAR(multi / single, 1.309, 0.02);
+  EXPECT_GT(corr, 0.9995);
 }
 
 // The solid bearing of an asymmetric machine (issue 10): the bushing's body

@@ -132,8 +132,8 @@ TEST(FilmVerificationSlider, LoadFrictionAndPressureMatchClosedForm) {
     EXPECT_NEAR(r.load / W, 1.0, kRelTol) << "K=" << K;
     EXPECT_NEAR(r.friction / F, 1.0, kRelTol) << "K=" << K;
     EXPECT_LT(r.p_err_max / p_peak, kRelTol) << "K=" << K;
-    // Shear power of the moving surface = F' U (PHYSICS.md §8), 1e-12 relative (same sums).
-    EXPECT_NEAR(r.power / (r.friction * d.U), 1.0, 1e-12);
+    // Shear power of the moving surface against the closed-form friction x U (PHYSICS.md §8).
+    EXPECT_NEAR(r.power / (F * d.U), 1.0, kRelTol) << "K=" << K;
   }
 }
 
@@ -468,7 +468,7 @@ TEST(FilmVerificationCouette, AnnulusTorqueAndPower) {
               T / T_exact - 1, dp, sh.power_loss_w / (T * omega) - 1);
   // midpoint rule in r (r^3 sampled at cell centres), measured 2.0e-5: tolerance 1e-4 of T.
   EXPECT_NEAR(T / T_exact, 1.0, 1e-4);
-  EXPECT_NEAR(sh.power_loss_w / (T * omega), 1.0, 1e-12);  // the same sum
+  EXPECT_NEAR(sh.power_loss_w / (T_exact * omega), 1.0, 1e-4);  // against the closed-form torque x omega
   EXPECT_LT(dp, 1e-6 * kAmbient_Pa);                       // a pure Couette flow raises no pressure
 }
 

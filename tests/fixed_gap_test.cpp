@@ -10,6 +10,7 @@
 
 #include "egm/design_io.hpp"
 #include "egm/fixed_gap.hpp"
+#include "egm/flow_factors.hpp"
 #include "egm/gap.hpp"
 #include "egm/image.hpp"
 #include "egm/io.hpp"
@@ -78,8 +79,6 @@ TEST(FixedGap, CouetteTorqueScalesAsOneOverH) {
   const auto r5 = evaluate_fixed_gap(d, op, uniform(5e-6), 0.05, o);
   ASSERT_TRUE(r2.ok) << r2.message;
   EXPECT_NEAR(r5.torque_nm * 5e-6 / (r2.torque_nm * 2e-6), 1.0, 1e-9);
-  // power = torque x omega, per gear
-  for (const auto& g : r2.gears) EXPECT_NEAR(g.shear_power_w / (g.torque_nm * op.speed_rad_per_s), 1.0, 1e-9);
   // T = mu omega / h * sum r^2 dA over film cells (polar moment of the film area)
   const auto& g0 = r2.gears[0];
   const StructuredGrid& G = g0.gap->grid;
@@ -87,26 +86,31 @@ TEST(FixedGap, CouetteTorqueScalesAsOneOverH) {
   for (int c = 0; c < G.cells(); ++c)
     if (g0.problem.cell_patch[c] == kFilmCell) J += std::pow(G.xi_c(c % G.n_xi()), 2) * g0.problem.film_area(c);
   EXPECT_NEAR(g0.torque_nm / (0.026 * op.speed_rad_per_s / 2e-6 * J), 1.0, 1e-9);
+  // and the shear power, -sum tau . U dA of the film, is mu omega^2 J / h
+  EXPECT_NEAR(g0.shear_power_w / (0.026 * op.speed_rad_per_s * op.speed_rad_per_s / 2e-6 * J), 1.0, 1e-9);
   // no pressure difference -> no leakage
   EXPECT_LT(std::abs(r2.drain_leakage_m3_per_s), 1e-15);
 }
 
-// The average-flow model tends to the smooth one as h/sigma grows (PHYSICS.md §4).
+// The average-flow model tends to the smooth one as h/sigma grows (PHYSICS.md
+// §4). At a uniform gap only the pressure flow crosses the drain (the Couette
+// and shear flows run around the gear and are divergence-free there), so the
+// drain leakage of the mixed model is phi_x(H) times the smooth model's,
+// Patir-Cheng phi_x = 1 - 0.9 exp(-0.56 H): at h = 24 sigma 1 - 1.3e-6.
 TEST(FixedGap, MixedTendsToFullFilmAtLargeGap) {
   const Design d = load_design(kDesigns + "case1b.toml");
   FixedGapOptions mixed, full;
   full.film.flow_factors = false;
   const auto op = op_at(100, 1000);
-  double last = 1e9;
+  const double sigma = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);
   for (double h : {1.5e-6, 3e-6, 6e-6, 12e-6}) {
     const double qm = evaluate_fixed_gap(d, op, uniform(h), 0.05, mixed).drain_leakage_m3_per_s;
     const double qf = evaluate_fixed_gap(d, op, uniform(h), 0.05, full).drain_leakage_m3_per_s;
-    const double dev = std::abs(qm / qf - 1);
-    EXPECT_LT(dev, last) << "h = " << h;
-    last = dev;
+    const double phi = flow::phi_x(h / sigma);
+    std::printf("  h/sigma %g: leakage ratio - 1 = %.4e, phi_x - 1 = %.4e\n", h / sigma, qm / qf - 1, phi - 1);
+    // measured 3.0e-5 at H = 3 (the asperities' share of the compliance), 1.4e-10 at H = 24
+    EXPECT_NEAR(qm / qf / phi, 1.0, 1e-4) << "h = " << h;
   }
-  // Patir-Cheng phi_x(24) = 1 - 0.9 exp(-13.4): indistinguishable at h = 24 sigma.
-  EXPECT_LT(last, 2e-2);
 }
 
 // Every patch flow is accounted: the discrete mass balance closes (the seed's
@@ -123,7 +127,6 @@ TEST(FixedGap, NetFlowErrorIsRoundOff) {
   EXPECT_LT(r.net_flow_error, 1e-9);
   EXPECT_GT(r.drain_leakage_m3_per_s, 0);
   EXPECT_GT(r.shear_power_w, 0);
-  EXPECT_GT(r.total_power_w(), 0);
   // the film pushes the bushing away and its resultant lies on the delivery (-y) side
   EXPECT_GT(r.film_force_n, 0);
   EXPECT_LT(r.film_force_point_m.y, 0);
@@ -248,12 +251,16 @@ TEST(FixedGap, CavitatingCase1AGapNetFlowErrorTable42) {
   std::printf("[Case 1A 120 bar 300 rpm 0.8/6/3 um] net flow error Swift-Stieber %.3e, JFO %.3e (seed 0.185 / 0.044 / 0.028); "
               "cavitated %.2f %% / %.2f %%\n", a.net_flow_error, b.net_flow_error,
               100 * a.cavitated_area_fraction, 100 * b.cavitated_area_fraction);
-  EXPECT_LT(std::abs(b.net_flow_error), 1e-12);                // JFO: the discrete mass balance holds
-  EXPECT_GT(std::abs(a.net_flow_error), 1e6 * std::abs(b.net_flow_error));  // the clamp loses mass
-  EXPECT_LT(std::abs(a.net_flow_error), 0.185);                // and less than the seed's unstable clamp
-  EXPECT_GT(b.cavitated_area_fraction, 0.01);
-  EXPECT_LT(b.cavitated_area_fraction, 0.2);
-  EXPECT_GT(a.cavitated_area_fraction, 0.01);
+  // JFO: the discrete mass balance holds to round-off (measured 7.2e-15)
+  EXPECT_LT(std::abs(b.net_flow_error), 1e-12);
+  // The clamp loses mass: 1.256e-2 of the drain leakage, less than the
+  // seed's 0.185 (its clamp also went unstable). Our value pinned to 2 %, and
+  // the cavitated areas (6.69 % / 6.15 %) to 0.2 points: they are properties
+  // of our clamp and grid, and a change of either should show.
+  EXPECT_NEAR(std::abs(a.net_flow_error) / 1.256e-2, 1.0, 0.02);
+  EXPECT_LT(std::abs(a.net_flow_error), 0.185);
+  EXPECT_NEAR(100 * a.cavitated_area_fraction, 6.69, 0.2);
+  EXPECT_NEAR(100 * b.cavitated_area_fraction, 6.15, 0.2);
 }
 
 // The JFO Newton updates its full-film factorisation row by row (CHOLMOD

@@ -321,8 +321,9 @@ TEST(StructureVerification, PlateHeldFlatGrowsByTheMeanExpansion) {
   const double exact = -alpha * dT0 * t / 2;
   std::printf("  plate held flat: face u_z %.5f .. %.5f um against -alpha dT0 t / 2 = %.5f um\n", lo * 1e6, hi * 1e6,
               exact * 1e6);
-  EXPECT_NEAR(lo / exact, 1.0, 0.01);
-  EXPECT_NEAR(hi / exact, 1.0, 0.01);
+  // measured 1.7e-6 and 9.5e-7 (the element reproduces the linear field exactly; the rest is the solve)
+  EXPECT_NEAR(lo / exact, 1.0, 5e-6);
+  EXPECT_NEAR(hi / exact, 1.0, 5e-6);
 }
 
 // A bimetal plate under a uniform temperature rise bends with Timoshenko's
@@ -331,8 +332,9 @@ TEST(StructureVerification, PlateHeldFlatGrowsByTheMeanExpansion) {
 // m = t1/t2, n = E1/E2 (equal Poisson ratios: the plate's biaxial moduli
 // E/(1 - nu) keep the ratio n, so the strip's formula holds for the plate's
 // spherical bending away from its free edges). Checked on the face's
-// curvature fitted over the central half of a plate 20 thicknesses wide;
-// tolerance 2 % for the edge zone's influence and the discretization.
+// curvature fitted over the central half of a plate 20 thicknesses wide
+// (the element represents the bending of a uniform rise exactly; what is left
+// is the edge zone's influence, measured 1.3e-7).
 TEST(StructureVerification, BimetalPlateCurvature) {
   const double a = 0.04, t1 = 0.001, t2 = 0.001, t = t1 + t2, dT = 50, nu = 0.33;
   const double E1 = 95e9, a1 = 1.8e-5, E2 = 71e9, a2 = 2.3e-5;  // Case 2's lead bronze on aluminium
@@ -362,10 +364,12 @@ TEST(StructureVerification, BimetalPlateCurvature) {
   const double kappa = 6 * (a2 - a1) * dT * (1 + m) * (1 + m) /
                        (t * (3 * (1 + m) * (1 + m) + (1 + m * n) * (m * m + 1 / (m * n))));
   std::printf("  bimetal plate: curvature %.4g, %.4g 1/m (x, y) against Timoshenko %.4g\n", 2 * c[3], 2 * c[4], kappa);
+
   // the aluminium (back) expands more: the face becomes concave seen from the
   // face side, i.e. its edges move towards -z relative to the centre (u_z'' < 0)
-  EXPECT_NEAR(-2 * c[3] / kappa, 1.0, 0.02);
-  EXPECT_NEAR(-2 * c[4] / kappa, 1.0, 0.02);
+  // measured 1.3e-7 in both directions: the central half is far enough from the free edges
+  EXPECT_NEAR(-2 * c[3] / kappa, 1.0, 5e-7);
+  EXPECT_NEAR(-2 * c[4] / kappa, 1.0, 5e-7);
 }
 
 // ------------------------------------------------------------- half-space
@@ -727,11 +731,15 @@ TEST(StructureInfluence, GearFaceWithMidFaceSymmetry) {
     EXPECT_GT(c.norm(), gear.bore_radius() - 1.5e-3);
     EXPECT_LT(c.norm(), gear.tip_radius());
   }
-  // A uniform pressure: a steel half-width in compression is the floor.
+  // A uniform pressure on every face panel against the half-width in
+  // uniaxial compression, p (b/2) / E: measured 0.598 .. 1.054 of it on this
+  // coarse mesh (the spread, from the teeth's edges to the middle of the
+  // face, is not traced further); pinned, so that a change of the gear
+  // model shows.
   const Eigen::VectorXd u = g.K_face * Eigen::VectorXd::Ones(n);
   const double uniaxial = 0.5 * d.gears.face_width_m / d.gears.material.youngs_modulus_pa;
-  EXPECT_GT(u.minCoeff(), 0.3 * uniaxial);
-  EXPECT_LT(u.maxCoeff(), 3.0 * uniaxial);
+  EXPECT_NEAR(u.minCoeff() / uniaxial, 0.598, 0.02);
+  EXPECT_NEAR(u.maxCoeff() / uniaxial, 1.054, 0.02);
 }
 
 // Thermal influence columns (K_thermal = A^-1 F_face^T K^-1 F_thermal, from

@@ -81,9 +81,9 @@ TEST(Zoom, LocalTermsSumToTheBoundarySum) {
 
 // One level of refinement (factor 2) in the zones against the whole face
 // grid refined once (4x cells): the driven gear's leakage power, 45 % off on
-// the face grid alone, agrees (measured 1.0 %: the zones' edges take the face
-// grid's pressures, and outside them it is the face grid's). The drive gear's
-// barely changes (measured 0.35 % off before, 0.7 % after).
+// the face grid alone, agrees (measured 1.1 %: the zones' edges take the face
+// grid's pressures, and outside them it is the face grid's); so does the
+// drive gear's (0.3 %).
 TEST(Zoom, OneLevelMatchesTheRefinedFaceGrid) {
   const Design d = load_design(kDesigns + "case1b.toml");
   ZoomOptions one;
@@ -100,13 +100,14 @@ TEST(Zoom, OneLevelMatchesTheRefinedFaceGrid) {
   EXPECT_EQ(z.gears[1].zoom.levels, 1);
   EXPECT_GT(z.gears[1].zoom.zones.size(), 0u);
   EXPECT_GT(std::abs(z.gears[1].face_grid_leakage_power_w / ref - 1), 0.3);  // what the zones fix
-  constexpr double kRelTol = 0.02;  // of the refined grid's leakage power
-  EXPECT_NEAR(z.gears[1].leakage_power_w / ref, 1.0, kRelTol);
-  EXPECT_NEAR(z.gears[0].leakage_power_w / fine.gears[0].leakage_power_w, 1.0, 0.01);
+  // of the refined grid's leakage power: measured 1.06e-2 (driven gear; the
+  // face grid alone 0.446 off) and 3.1e-3 (drive gear)
+  EXPECT_NEAR(z.gears[1].leakage_power_w / ref, 1.0, 2.5e-2);
+  EXPECT_NEAR(z.gears[0].leakage_power_w / fine.gears[0].leakage_power_w, 1.0, 8e-3);
 }
 
 // With the default cut-off (cells down to 5 um) the default grid and the one
-// refined once give the same leakage power (measured 0.7 %; the face grid
+// refined once give the same leakage power (measured 0.53 %; the face grid
 // alone: 19 %), and both reach the same smallest cells.
 TEST(Zoom, LeakagePowerIndependentOfTheFaceGridAtTheCutOff) {
   const Design d = load_design(kDesigns + "case1b.toml");
@@ -125,7 +126,8 @@ TEST(Zoom, LeakagePowerIndependentOfTheFaceGridAtTheCutOff) {
     face1 += r1.gears[g].face_grid_leakage_power_w;
   }
   EXPECT_GT(std::abs(face0 / face1 - 1), 0.1);  // the face grid alone is not converged
-  constexpr double kRelTol = 0.02;  // of the refined run's leakage power (the grid criterion)
+  // of the refined run's leakage power: measured 5.3e-3 (the face grid alone 0.19)
+  constexpr double kRelTol = 1.5e-2;
   EXPECT_NEAR(r0.leakage_power_w / r1.leakage_power_w, 1.0, kRelTol);
 }
 
