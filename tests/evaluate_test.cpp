@@ -10,6 +10,7 @@
 
 #include "egm/design_io.hpp"
 #include "egm/evaluate.hpp"
+#include "egm/gear.hpp"
 #include "test_support.hpp"
 
 using namespace egm;
@@ -82,6 +83,34 @@ TEST(Evaluate, PeriodicityCheckRejectsAPerturbedState) {
     const double rf = s.film.force_n + s.contact.force_n + s.face.force_n - 1.01 * s.balance.force_n;
     EXPECT_GT(std::abs(rf) / s.balance.force_n, 10 * o.step_tolerance);
   }
+}
+
+// The asperity friction's power (seed 3.26: tau_c = mu_f p_c against the
+// sliding) at the period's last step, recomputed here from that step's
+// contact pressure field: mu_f sum p_c |omega_g r| dA over the film cells.
+// It is part of the shear power, and the period mean is the metric.
+TEST(Evaluate, ContactFrictionPowerIsTheQuadratureOfTheContactField) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  const Result r = evaluate(d, op_at(100, 1000), fast());
+  ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  const GearPair pair(d.gears);
+  double P = 0;
+  for (int g = 0; g < 2; ++g) {
+    const GearGapResult& G = r.snapshot.gears[g];
+    const StructuredGrid& SG = G.gap->grid;
+    const double w = std::abs(pair.angular_velocity(g, op_at(100, 1000).speed_rad_per_s));
+    for (int c = 0; c < SG.cells(); ++c)
+      if (G.problem.cell_patch[c] == kFilmCell)
+        P += d.contact.friction_coefficient * r.snapshot_contact_pa[g][c] * w * SG.xi_c(c % SG.n_xi()) *
+             G.problem.film_area(c);
+  }
+  const StepRecord& last = r.last_period.back();
+  ASSERT_GT(P, 0);  // (the thin corner is in contact at this condition)
+  EXPECT_NEAR(last.contact_friction_power_w / P, 1.0, 1e-12);
+  EXPECT_LT(last.contact_friction_power_w, last.shear_power_w);
+  double mean = 0;
+  for (const StepRecord& s : r.last_period) mean += s.contact_friction_power_w / static_cast<double>(r.last_period.size());
+  EXPECT_NEAR(r.metrics.contact_friction_power_w / mean, 1.0, 1e-12);
 }
 
 // More HP balance area presses the bushing harder: a thinner film, less
