@@ -2,11 +2,14 @@
 // Small helpers shared by the tests: the source tree, an empty scratch
 // folder under the build tree, and design files with one textual change.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -31,6 +34,18 @@ inline egm::OperatingCondition case2_op() {
 }
 
 inline const std::string kSrc = EGM_SOURCE_DIR;
+inline const std::string kEgmopt = std::string(EGM_BINARY_DIR) + "/egmopt";
+
+// Runs a shell command; its exit code (-1 if it did not exit normally).
+inline int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+inline nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
 
 // build/test_out/<name>, emptied.
 inline std::filesystem::path fresh_dir(const std::string& name) {

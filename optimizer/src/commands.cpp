@@ -363,6 +363,11 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
                 r.message.empty() ? "" : ": ", r.message.c_str(), r.periods, r.periodic_error, r.film_solves,
                 r.wall_time_in_seconds);
   out << b;
+  if (r.status == egm::EvalStatus::Failed) {  // no results: nothing of a failed state is printed as one
+    out << "no results       the evaluation failed; " << a.out_dir << "/summary.json says why, history.csv holds the "
+        << r.history.size() << " steps it marched\n";
+    return 1;
+  }
   if (r.status == egm::EvalStatus::NotPeriodic)  // what a user can do about it
     out << "                   (the metrics below are the last period's; more periods: --max-periods "
         << 2 * a.max_periods << ")\n";

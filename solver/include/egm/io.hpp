@@ -68,7 +68,8 @@ std::string operating_condition_json(const OperatingCondition& op);
 
 // Outputs of a full evaluation into dir: summary.json, history.csv (every
 // step), fields.vtk (end angle and period means), PNG maps of h, p, contact
-// pressure and theta at the end angle and period-averaged.
+// pressure and theta at the end angle and period-averaged. A failed one:
+// summary.json (status, reason, no metrics) and history.csv only.
 void write_evaluation_outputs(const std::string& dir, const Design& d, const OperatingCondition& op,
                               const ModelOptions& o, const Result& r);
 

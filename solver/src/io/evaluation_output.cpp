@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -29,15 +30,25 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
   j["operating_condition"] = json::parse(operating_condition_json(op));
   const char* cav = o.film.cavitation == CavitationModel::MassConserving ? "jfo"
                     : o.film.cavitation == CavitationModel::SwiftStieber ? "swift-stieber" : "none";
+  const char* solver = o.film.linear_solver == LinearSolverKind::Cholmod   ? "cholmod"
+                       : o.film.linear_solver == LinearSolverKind::Umfpack ? "umfpack" : "cg";
   j["model"] = {{"mixed_lubrication", o.film.flow_factors}, {"contact", o.contact}, {"cavitation", cav},
                 {"deformation", o.deformation != nullptr}, {"thermal", o.thermal},
-                {"grid_refine", o.grid.refine}, {"steps_per_period", o.steps_per_period}};
+                {"elastic_deformation", o.deformation != nullptr && o.elastic},
+                {"thermal_deformation", o.deformation != nullptr && o.thermal && o.thermal_deformation},
+                {"grid_refine", o.grid.refine}, {"steps_per_period", o.steps_per_period},
+                {"max_periods", o.max_periods}, {"max_step_iterations", o.max_step_iterations},
+                {"linear_solver", solver}};
   j["status"] = to_string(r.status);
   j["message"] = r.message;
   j["periods"] = r.periods;
   j["periodic_error"] = r.periodic_error;
   j["film_solves"] = r.film_solves;
   j["wall_time_s"] = r.wall_time_in_seconds;
+  // A failed evaluation has no results: its metrics would be those of a
+  // state that is not one (zeros, or a film at 0 K). The status, the reason
+  // and what it cost only.
+  if (r.status == EvalStatus::Failed) return j.dump(2);
   j["leakage_power_zoom"] = {{"enabled", o.zoom.enabled}, {"factor", o.zoom.factor},
                              {"min_cell_um", o.zoom.min_cell_m * 1e6}, {"levels", m.zoom_levels},
                              {"fine_solves", m.zoom_fine_solves}, {"failed_gear_steps", m.zoom_failures},
@@ -155,10 +166,20 @@ void write_evaluation_outputs(const std::string& dir, const Design& d, const Ope
       csv << ',' << s.face_grid_leakage_power_w << '\n';
     }
   }
+  // Fields and maps of results only (a failed march's last snapshot is not
+  // one); those of an earlier run into the same folder would pass for this
+  // one's, so they go.
+  if (r.status == EvalStatus::Failed) {
+    for (const char* f : {"fields.vtk", "h.png", "p.png", "theta.png", "contact.png", "mean_h.png", "mean_p.png",
+                          "mean_theta.png", "mean_contact.png", "temperature.png", "mean_temperature.png",
+                          "elastic_deformation.png", "thermal_deformation.png"})
+      std::filesystem::remove(dir + "/" + f);
+    return;
+  }
   std::vector<const GapGrid*> grids;
   for (const GearGapResult& G : r.snapshot.gears)
     if (G.gap) grids.push_back(G.gap.get());
-  if (grids.size() != 2) return;  // failed before the first full period: nothing to map
+  if (grids.size() != 2) return;
   const GearPair pair(d.gears);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   CellField h{"h_um", {}}, p{"p_bar", {}}, th{"theta", {}}, pc{"contact_bar", {}};
