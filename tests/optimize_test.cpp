@@ -305,6 +305,60 @@ TEST(Problem, ChecksSizesInAndOut) {
   EXPECT_EQ(p.fitness({{0.5, 0.5}})[0].objectives.size(), 2u);
 }
 
+// Objectives and constraints over several operating conditions
+// (StudyProblem::combine): each aggregate against the per-condition values
+// worked out here, constraints with a lower bound, an upper bound and both
+// (g = (min - v)/|min|, (v - max)/|max|, feasible when <= 0), and a failed
+// condition making the design failed with that condition named.
+TEST(StudyProblem, AggregatesOverConditionsAndBoundsConstraints) {
+  const DesignSpace space = balance_space();
+  const double power[3] = {10.0, 40.0, 25.0}, hmin[3] = {0.8, 0.3, 0.5};
+  EvalFunction f = [&](const std::vector<double>&, std::size_t c) {
+    EvalRecord r;
+    r.ok = true;
+    r.status = "converged";
+    r.metrics["total_power_w"] = power[c];
+    r.metrics["h_min_um"] = hmin[c];
+    return r;
+  };
+  const std::vector<ObjectiveSpec> objectives = {
+      {"total_power_w", {Aggregate::Kind::Sum, 0, "sum"}},   {"total_power_w", {Aggregate::Kind::Mean, 0, "mean"}},
+      {"total_power_w", {Aggregate::Kind::Max, 0, "max"}},   {"total_power_w", {Aggregate::Kind::Min, 0, "min"}},
+      {"total_power_w", {Aggregate::Kind::Condition, 2, "high"}}};
+  const std::vector<ConstraintSpec> constraints = {
+      {"h_min_um", {Aggregate::Kind::Min, 0, "min"}, true, false, 0.4, 0},    // min h_min >= 0.4: violated (0.3)
+      {"h_min_um", {Aggregate::Kind::Max, 0, "max"}, false, true, 0, 1.0},    // max h_min <= 1.0: holds (0.8)
+      {"total_power_w", {Aggregate::Kind::Mean, 0, "mean"}, true, true, 20.0, 30.0}};  // 20 <= 25 <= 30
+  auto ev = std::make_shared<Evaluator>(f, std::vector<std::string>{"a", "b", "c"}, "m", "", 1);
+  StudyProblem p(space, objectives, constraints, ev);
+  EXPECT_EQ(p.constraint_count(), 4u);
+  const Fitness fit = p.fitness({{0.5, 0.5}})[0];
+  ASSERT_TRUE(fit.ok) << fit.message;
+  ASSERT_EQ(fit.objectives.size(), 5u);
+  EXPECT_DOUBLE_EQ(fit.objectives[0], 75.0);
+  EXPECT_DOUBLE_EQ(fit.objectives[1], 25.0);
+  EXPECT_DOUBLE_EQ(fit.objectives[2], 40.0);
+  EXPECT_DOUBLE_EQ(fit.objectives[3], 10.0);
+  EXPECT_DOUBLE_EQ(fit.objectives[4], 25.0);
+  ASSERT_EQ(fit.constraints.size(), 4u);
+  EXPECT_DOUBLE_EQ(fit.constraints[0], (0.4 - 0.3) / 0.4);   // > 0: violated
+  EXPECT_DOUBLE_EQ(fit.constraints[1], (0.8 - 1.0) / 1.0);   // < 0
+  EXPECT_DOUBLE_EQ(fit.constraints[2], (20.0 - 25.0) / 20.0);
+  EXPECT_DOUBLE_EQ(fit.constraints[3], (25.0 - 30.0) / 30.0);
+  EXPECT_FALSE(fit.feasible());
+  EXPECT_DOUBLE_EQ(fit.violation(), 0.25);
+  // a failed condition: the design fails, naming the condition
+  EvalFunction g = [&](const std::vector<double>& x, std::size_t c) {
+    EvalRecord r = f(x, c);
+    if (c == 1) { r.ok = false; r.status = "not_periodic"; r.message = "drifts"; }
+    return r;
+  };
+  StudyProblem q(space, objectives, constraints, std::make_shared<Evaluator>(g, std::vector<std::string>{"a", "b", "c"}, "m", "", 1));
+  const Fitness bad = q.fitness({{0.5, 0.5}})[0];
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.message.find("condition 2: not_periodic: drifts"), std::string::npos) << bad.message;
+}
+
 // ------------------------------------------------------------ study files
 namespace {
 std::string write_study(const std::string& name, const std::string& body) {
@@ -332,6 +386,35 @@ void expect_error(const std::string& name, const std::string& body, const std::s
   }
 }
 }  // namespace
+
+// Several conditions, every aggregate, a named condition and bounded
+// constraints read as written.
+TEST(StudyFile, AggregatesAndConstraintBoundsRead) {
+  const std::string ops = kOps + "[[operating_conditions]]\nname = \"high\"\npressure_bar = 160.0\nspeed_rpm = 2000.0\n";
+  const std::string objs = "[[objectives]]\nmetric = \"total_power_w\"\naggregate = \"mean\"\n"
+                           "[[objectives]]\nmetric = \"gni\"\naggregate = \"high\"\n"
+                           "[[objectives]]\nmetric = \"leakage_power_w\"\naggregate = \"max\"\n";
+  const std::string cons = "[[constraints]]\nmetric = \"h_min_um\"\nmin = 0.3\n"
+                           "[[constraints]]\nmetric = \"contact_area_percent\"\naggregate = \"low\"\nmin = 1.0\nmax = 20.0\n";
+  const OptimizationStudy s = read_optimization_study(write_study("aggregates", kHead + ops + kVars + objs + cons + kAlg));
+  ASSERT_EQ(s.conditions.size(), 2u);
+  EXPECT_EQ(s.objectives[0].aggregate.kind, Aggregate::Kind::Mean);
+  EXPECT_EQ(s.objectives[1].aggregate.kind, Aggregate::Kind::Condition);
+  EXPECT_EQ(s.objectives[1].aggregate.condition, 1u);
+  EXPECT_EQ(s.objectives[2].aggregate.kind, Aggregate::Kind::Max);
+  ASSERT_EQ(s.constraints.size(), 2u);
+  EXPECT_EQ(s.constraints[0].aggregate.kind, Aggregate::Kind::Min);  // the default for constraints
+  EXPECT_TRUE(s.constraints[0].has_min);
+  EXPECT_FALSE(s.constraints[0].has_max);
+  EXPECT_EQ(s.constraints[1].aggregate.condition, 0u);
+  EXPECT_EQ(s.constraints[1].count(), 2u);
+  EXPECT_DOUBLE_EQ(s.constraints[1].min, 1.0);
+  EXPECT_DOUBLE_EQ(s.constraints[1].max, 20.0);
+  expect_error("reserved_name", kHead + "[[operating_conditions]]\nname = \"mean\"\npressure_bar = 40.0\nspeed_rpm = 1000.0\n" +
+                                    kVars + kObj + kAlg, "reserved");
+  expect_error("unknown_condition", kHead + kOps + kVars + "[[objectives]]\nmetric = \"gni\"\naggregate = \"nowhere\"\n" + kAlg,
+               "aggregate");
+}
 
 TEST(StudyFile, ValidStudyReads) {
   const OptimizationStudy s = read_optimization_study(write_study("ok", kHead + kOps + kVars + kObj + kAlg));

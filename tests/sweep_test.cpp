@@ -5,10 +5,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <vector>
 #include <sstream>
 #include <string>
 
+#include "egm/design_io.hpp"
+#include "egm/evaluate.hpp"
 #include "egm/input_error.hpp"
+#include "test_support.hpp"
 #include "egmopt/sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -136,4 +141,113 @@ speeds_rpm = [500.0]
   } catch (const egm::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("sweep.deformation"), std::string::npos) << e.what();
   }
+}
+
+// ------------------------------------------------ operating points, end to end
+namespace {
+// An operating-points study of `design` (isothermal, no cavitation model:
+// about a second a point) over `pressures` at 1000 rpm into `out`.
+std::string op_study(const std::string& name, const std::string& design, const std::string& pressures,
+                     const fs::path& out, const std::string& extra = "") {
+  const std::string text = "[study]\nname = \"" + name + "\"\nkind = \"operating_points\"\ndesign = \"" + design +
+                           "\"\noutput = \"" + out.string() + "\"\n[operating_condition]\npressure_bar = 100.0\n"
+                           "speed_rpm = 1000.0\n" + extra + "[sweep]\npressures_bar = " + pressures +
+                           "\nspeeds_rpm = [1000.0]\ncavitation = \"none\"\nthermal = false\n";
+  const fs::path p = fs::temp_directory_path() / (name + ".toml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+// The CSV's rows as column -> text.
+std::vector<std::map<std::string, std::string>> csv_rows(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  for (std::stringstream ls(line); std::getline(ls, line, ',');) head.push_back(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, std::string> r;
+    std::stringstream ls(line);
+    for (const std::string& h : head) std::getline(ls, r[h], ',');
+    rows.push_back(r);
+  }
+  return rows;
+}
+egm::Result evaluate_like_the_sweep(const std::string& design, double bar) {
+  egm::OperatingCondition op;
+  op.outlet_pressure_pa = egm::kAtmosphere_Pa + bar * 1e5;
+  op.inlet_pressure_pa = egm::kAtmosphere_Pa;
+  op.speed_rad_per_s = 1000 * egm::kPi / 30;
+  if (design.find("case2") != std::string::npos) op.inlet_pressure_pa = egm::kAtmosphere_Pa + 10.35e5;
+  egm::ModelOptions o;
+  o.thermal = false;
+  o.film.cavitation = egm::CavitationModel::None;
+  return egm::evaluate(egm::load_design(design), op, o);
+}
+}  // namespace
+
+// Two pressures through `egmopt sweep`: the table, the plots and the log,
+// each point's numbers those of the same evaluation run here.
+TEST(Sweep, OperatingPointsEndToEnd) {
+  const fs::path out = fs::temp_directory_path() / "egm_sweep_op";
+  fs::remove_all(out);
+  const std::string design = std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml";
+  const std::string study = op_study("egm_sweep_op", design, "[60.0, 100.0]", out);
+  const fs::path log = out.string() + ".log";
+  ASSERT_EQ(run("sweep " + study + " --quiet", log), 0) << read(log);
+  for (const char* f : {"operating_points.csv", "drain_leakage_l_per_min.png", "total_power_w.png", "h_min_um.png",
+                        "lateral_torque_nm.png", "results.jsonl"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto rows = csv_rows(out / "operating_points.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("status"), "converged");
+    const egm::Result r = evaluate_like_the_sweep(design, std::stod(row.at("pressure_bar")));
+    ASSERT_EQ(r.status, egm::EvalStatus::Converged);
+    constexpr double kRelTol = 1e-5;  // the CSV's 6 digits
+    EXPECT_NEAR(std::stod(row.at("total_power_w")) / r.metrics.total_power_w, 1.0, kRelTol);
+    EXPECT_NEAR(std::stod(row.at("drain_leakage_l_per_min")) / (r.metrics.machine_drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
+    EXPECT_NEAR(std::stod(row.at("lateral_torque_nm")) / r.metrics.machine_torque_lateral_nm, 1.0, kRelTol);
+  }
+  ASSERT_EQ(run("sweep " + study + " --quiet", log), 0);
+  EXPECT_NE(read(log).find("2 already done"), std::string::npos) << read(log);
+}
+
+// A point that fails (the bushing lifts off: a sixth of the HP balance area)
+// is recorded with its reason and no values, and the sweep exits 1.
+TEST(Sweep, FailedPointIsRecordedAndTheSweepExitsOne) {
+  const fs::path out = fs::temp_directory_path() / "egm_sweep_op_failed";
+  fs::remove_all(out);
+  const std::string design = egm_test::design_variant("case1b", "egm_sweep_test", "lift_off", "hp_area_mm2 = 615.0",
+                                                      "hp_area_mm2 = 100.0");
+  const std::string study = op_study("egm_sweep_op_failed", design, "[100.0]", out);
+  const fs::path log = out.string() + ".log";
+  ASSERT_EQ(run("sweep " + study + " --quiet", log), 1) << read(log);
+  EXPECT_NE(read(log).find("1 points failed"), std::string::npos) << read(log);
+  const auto rows = csv_rows(out / "operating_points.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("status"), "failed");
+  EXPECT_EQ(rows[0].at("total_power_w"), "");
+  EXPECT_EQ(rows[0].at("h0_um"), "");
+  EXPECT_NE(rows[0].at("message").find("lifts off"), std::string::npos) << rows[0].at("message");
+}
+
+// The asymmetric machine in a sweep: the machine's power and lateral torque
+// are gap A's + gap B's (not the interfaces x gap A).
+TEST(Sweep, AsymmetricMachineSweepsBothGaps) {
+  const fs::path out = fs::temp_directory_path() / "egm_sweep_op_asym";
+  fs::remove_all(out);
+  const std::string design = std::string(EGM_SOURCE_DIR) + "/designs/case2_asymmetric.toml";
+  const std::string study = op_study("egm_sweep_op_asym", design, "[62.1]", out, "inlet_bar = 10.35\n");
+  const fs::path log = out.string() + ".log";
+  ASSERT_EQ(run("sweep " + study + " --quiet", log), 0) << read(log);
+  const auto rows = csv_rows(out / "operating_points.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  const egm::Result r = evaluate_like_the_sweep(design, 62.1);
+  ASSERT_EQ(r.status, egm::EvalStatus::Converged) << r.message;
+  ASSERT_TRUE(r.metrics.asymmetric);
+  const egm::Metrics& m = r.metrics;
+  EXPECT_NEAR(std::stod(rows[0].at("machine_total_power_w")) / (m.gap_a.total_power_w + m.gap_b.total_power_w), 1.0, 1e-5);
+  EXPECT_NEAR(std::stod(rows[0].at("lateral_torque_nm")) / (m.gap_a.torque_nm + m.gap_b.torque_nm), 1.0, 1e-5);
+  EXPECT_GT(m.gap_b.torque_nm, 0.1 * m.gap_a.torque_nm);  // (so that interfaces x gap A would be caught)
 }

@@ -262,8 +262,11 @@ TEST(ThermalEvaluate, LowSpeedCase1BStaysAboveItsInletTemperature) {
   EXPECT_GE(r.metrics.mean_film_temperature_k, op.temperature_k);
   EXPECT_GT(r.metrics.max_film_temperature_k, op.temperature_k);
   for (int g = 0; g < 2; ++g)
-    for (double T : r.snapshot.gears[g].thermal.temperature_k)
-      if (std::isfinite(T)) EXPECT_GE(T, op.temperature_k - 1e-9);
+    for (double T : r.snapshot.gears[g].thermal.temperature_k) {
+      if (std::isfinite(T)) {
+        EXPECT_GE(T, op.temperature_k - 1e-9);
+      }
+    }
 }
 
 // Thermal deformation (PHYSICS.md §10, seed 2.19) in the full evaluation:

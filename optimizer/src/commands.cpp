@@ -382,7 +382,7 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
   const double machine_shear = m.asymmetric ? m.gap_a.shear_power_w + m.gap_b.shear_power_w : m.shear_power_w * d.interfaces;
   const double machine_leakage =
       m.asymmetric ? m.gap_a.leakage_power_w + m.gap_b.leakage_power_w : m.leakage_power_w * d.interfaces;
-  const double machine_torque = m.asymmetric ? m.gap_a.torque_nm + m.gap_b.torque_nm : m.torque_lateral_nm * d.interfaces;
+  const double machine_torque = m.machine_torque_lateral_nm;
   std::snprintf(b, sizeof b,
                 "                       interface      machine\n"
                 "shear power        %10.4g   %10.4g  W\n"

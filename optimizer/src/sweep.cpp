@@ -383,6 +383,13 @@ int run_sweep(const SweepArgs& a, std::ostream& out) {
   return failed ? 1 : 0;
 }
 
+// A number as a stream writes it by default (6 significant digits).
+static std::string num_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 int run_operating_points(const SweepStudy& st, const egm::Design& base, const SweepArgs& a, std::ostream& out) {
   struct Point { std::string model; double rpm, bar; };
   std::vector<Point> pts;
@@ -434,6 +441,7 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     j["status"] = egm::to_string(r.status);
     j["message"] = r.message;
     j["wall_time_s"] = r.wall_time_in_seconds;
+    if (r.status == egm::EvalStatus::Failed) return j;  // no results of a failed state
     j["h_um"] = {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6};
     j["h_min_um"] = m.h_min_m * 1e6;
     j["h_avg_um"] = m.h_avg_m * 1e6;
@@ -441,8 +449,9 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     j["shear_power_w"] = m.shear_power_w;
     j["leakage_power_w"] = m.leakage_power_w;
     j["total_power_w"] = m.total_power_w;
+    j["machine_total_power_w"] = m.machine_total_power_w;
     j["drain_leakage_l_per_min"] = m.machine_drain_leakage_m3_per_s * 6e4;
-    j["lateral_torque_nm"] = m.torque_lateral_nm * base.interfaces;
+    j["lateral_torque_nm"] = m.machine_torque_lateral_nm;
     j["contact_area_percent"] = m.contact_area_percent;
     j["cavitated_area_percent"] = m.cavitated_area_percent;
     j["t_nd"] = m.t_nd;
@@ -456,7 +465,8 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
   std::map<std::string, json> done = run_logged_points(st.out_dir, st.name, keys, work, label, a, out);
   std::ofstream csv(st.out_dir + "/operating_points.csv");
   const char* cols[] = {"h_min_um", "h_avg_um", "gni", "shear_power_w", "leakage_power_w", "total_power_w",
-                        "drain_leakage_l_per_min", "lateral_torque_nm", "contact_area_percent", "cavitated_area_percent", "t_nd"};
+                        "machine_total_power_w", "drain_leakage_l_per_min", "lateral_torque_nm", "contact_area_percent",
+                        "cavitated_area_percent", "t_nd"};
   csv << "model,speed_rpm,pressure_bar,status,h0_um,h1_um,h2_um";
   for (const char* c : cols) csv << ',' << c;
   csv << ",message\n";
@@ -467,8 +477,9 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     const std::string status = j.value("status", std::string("failed"));
     if (status == "failed") ++failed;
     csv << p.model << ',' << p.rpm << ',' << p.bar << ',' << status;
-    for (int k = 0; k < 3; ++k) csv << ',' << (j.contains("h_um") ? j["h_um"][k].get<double>() : 0.0);
-    for (const char* c : cols) csv << ',' << j.value(c, 0.0);
+    // (a failed point has no values: empty cells, never zeros)
+    for (int k = 0; k < 3; ++k) csv << ',' << (j.contains("h_um") ? num_text(j["h_um"][k].get<double>()) : "");
+    for (const char* c : cols) csv << ',' << (j.contains(c) && j[c].is_number() ? num_text(j[c].get<double>()) : "");
     csv << ",\"" << j.value("message", std::string()) << "\"\n";
     if (status == "failed") continue;
     char lab[64];

@@ -1934,7 +1934,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     m.total_power_w = m.shear_power_w + m.leakage_power_w;
     m.machine_total_power_w = m.total_power_w * d.interfaces;
     m.machine_drain_leakage_m3_per_s = m.drain_leakage_m3_per_s * d.interfaces;
-    double machine_lateral_torque = m.torque_lateral_nm * d.interfaces;
+    m.machine_torque_lateral_nm = m.torque_lateral_nm * d.interfaces;
     if constexpr (N == 4) {
       // per gap over the last period; the machine = gap A + gap B
       m.asymmetric = true;
@@ -1975,7 +1975,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
       b.total_power_w = b.shear_power_w + b.leakage_power_w;
       m.machine_total_power_w = a.total_power_w + b.total_power_w;
       m.machine_drain_leakage_m3_per_s = a.drain_leakage_m3_per_s + b.drain_leakage_m3_per_s;
-      machine_lateral_torque = a.torque_nm + b.torque_nm;
+      m.machine_torque_lateral_nm = a.torque_nm + b.torque_nm;
     }
     const double sig = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);
     m.lambda = sig > 0 ? m.h_min_m / sig : std::numeric_limits<double>::infinity();
@@ -1983,7 +1983,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     const double dp = op.outlet_pressure_pa - op.inlet_pressure_pa;
     m.torque_ideal_nm = dp * pair.displacement_m3() / (2 * kPi);
     m.torque_gear_contact_nm = (1 - 0.94) / 0.94 * 0.5 * m.torque_ideal_nm;
-    m.eta_hm = m.torque_ideal_nm / (m.torque_ideal_nm + machine_lateral_torque + m.torque_gear_contact_nm);
+    m.eta_hm = m.torque_ideal_nm / (m.torque_ideal_nm + m.machine_torque_lateral_nm + m.torque_gear_contact_nm);
     m.eta_lat = m.machine_drain_leakage_m3_per_s / (pair.displacement_m3() * op.speed_rad_per_s / (2 * kPi));
     // T_nd = mean shear stress on the gear faces / (mu omega) (Eq. 9.1)
     double film_area = 0, r_moment = 0;

@@ -238,6 +238,7 @@ struct Metrics {                        // over the last period; per interface u
   double h_min_m = 0, h_avg_m = 0, h_max_m = 0, lambda = 0;  // Lambda = h_min / sigma
   double contact_area_percent = 0, cavitated_area_percent = 0, net_flow_error = 0;
   double torque_lateral_nm = 0;         // per interface, both gears
+  double machine_torque_lateral_nm = 0; // the machine's lateral gaps (interfaces x the interface; asymmetric: gap A + gap B)
   double t_nd = 0;                      // mean shear stress / (mu omega), Eq. 9.1
   double eta_lat = 0;                   // lateral leakage / (V_i n), Eq. 9.2
   // Torque-loss breakdown (seed 5.6-5.12) with what the design provides:

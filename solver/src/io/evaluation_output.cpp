@@ -67,7 +67,7 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
                   {"drain_leakage_l_per_min", m.machine_drain_leakage_m3_per_s * 6e4},
                   {"eta_lat", m.eta_lat},
                   {"torque_ideal_nm", m.torque_ideal_nm},
-                  {"torque_lateral_gaps_nm", m.torque_lateral_nm * d.interfaces},
+                  {"torque_lateral_gaps_nm", m.machine_torque_lateral_nm},
                   {"torque_gear_contact_nm", m.torque_gear_contact_nm},
                   {"eta_hm_without_journal_bearings", m.eta_hm}};
   j["gap"] = {{"gni_mean", m.gni}, {"gni_max", m.gni_max},
@@ -119,7 +119,6 @@ std::string evaluation_summary_json(const Design& d, const OperatingCondition& o
     j["end_state_hb_um"] = r.snapshot_state.hb_m * 1e6;
     j["gap_a"] = gap(m.gap_a);
     j["gap_b"] = gap(m.gap_b);
-    j["machine"]["torque_lateral_gaps_nm"] = m.gap_a.torque_nm + m.gap_b.torque_nm;
   }
   return j.dump(2);
 }
