@@ -5,6 +5,11 @@ include(GoogleTest)
 # in Release; tehd_test, the whole TEHD model on Case 1B): labelled "sanitizer_slow", which scripts/quality.sh
 # leaves out; the Release suite still runs them.
 set(EGM_SANITIZER_SLOW_TESTS optimize_cli_test tehd_test)
+# Executables of the "slow" label: refined evaluations that hold the
+# validation rows of docs/validation.md (minutes in Release). The default run
+# leaves them out (ctest -LE '^slow$'); CI runs them after it
+# (scripts/test.sh slow), the sanitizer run never.
+set(EGM_SLOW_TESTS convergence_test)
 function(egm_add_test src)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -14,7 +19,9 @@ function(egm_add_test src)
   add_dependencies(${name} egmopt)  # CLI end-to-end tests run the binary
   target_compile_definitions(${name} PRIVATE
     EGM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EGM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  if(name IN_LIST EGM_SANITIZER_SLOW_TESTS)
+  if(name IN_LIST EGM_SLOW_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200 LABELS slow)
+  elseif(name IN_LIST EGM_SANITIZER_SLOW_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS sanitizer_slow)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
