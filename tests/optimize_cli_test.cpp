@@ -46,19 +46,7 @@ std::string small_study(const fs::path& dir, const std::string& out) {
   std::ofstream(p) << body;
   return p.string();
 }
-std::size_t log_lines(const fs::path& p, std::set<std::string>* keys = nullptr) {
-  std::ifstream in(p);
-  std::size_t n = 0;
-  for (std::string line; std::getline(in, line);) {
-    try {
-      const auto j = nlohmann::json::parse(line);
-      if (keys) keys->insert(j.at("key").get<std::string>());
-      ++n;
-    } catch (const std::exception&) {
-    }
-  }
-  return n;
-}
+using egm_test::log_lines;
 }  // namespace
 
 TEST(OptimizeCli, RunsExportsResumesAndRefusesToOverwrite) {
@@ -97,48 +85,12 @@ TEST(OptimizeCli, RunsExportsResumesAndRefusesToOverwrite) {
   EXPECT_EQ(log_lines(out / "evaluations.jsonl"), 3u);
 }
 
-// Starts `cmd` (through /bin/sh, exec'd: the pid is the command's own).
-static pid_t spawn(const std::string& cmd) {
-  const std::string c = "exec " + cmd;
-  std::vector<char*> argv{const_cast<char*>("sh"), const_cast<char*>("-c"), const_cast<char*>(c.c_str()), nullptr};
-  pid_t pid = -1;
-  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  return pid;
-}
-
-// A study killed (SIGKILL) after its n-th logged evaluation and before its
+// A study killed (SIGKILL) after its 2nd logged evaluation and before its
 // last resumes without running anything twice, to the front of the same
-// study run without interruption. The kill is placed inside the study: it
-// waits for the log's n-th line, and the study must not have finished.
+// study run without interruption.
 TEST(OptimizeCli, KilledStudyResumesToTheUninterruptedFront) {
   const fs::path dir = fresh_dir("optimize_kill");
-  const std::string bin = std::string(EGM_BINARY_DIR) + "/egmopt";
-  const std::string whole = small_study(dir, "whole"), cut = small_study(dir, "cut");
-  ASSERT_EQ(sh(bin + " optimize " + whole + " --quiet --max-evaluations 5 > /dev/null 2>&1"), 0);
-  const pid_t pid = spawn(bin + " optimize " + cut + " --quiet --max-evaluations 5 > /dev/null 2>&1");
-  ASSERT_GT(pid, 0);
-  constexpr std::size_t kKillAfter = 2;  // logged evaluations before the kill
-  const fs::path log = dir / "cut" / "evaluations.jsonl";
-  for (int k = 0; k < 6000 && log_lines(log) < kKillAfter; ++k) usleep(10000);
-  ASSERT_EQ(kill(pid, SIGKILL), 0);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the study ended before the kill: nothing was cut";
-  const std::size_t before = log_lines(log);
-  ASSERT_GE(before, kKillAfter);
-  ASSERT_LT(before, 5u) << "killed after its last evaluation: resume is not tested";
-  EXPECT_FALSE(fs::exists(dir / "cut" / "pareto.json"));
-  ASSERT_EQ(sh(bin + " optimize " + cut + " --resume --quiet --max-evaluations 5 > /dev/null 2>&1"), 0);
-  std::set<std::string> keys;
-  const std::size_t after = log_lines(log, &keys);
-  EXPECT_EQ(after, keys.size()) << "an evaluation was run twice";
-  EXPECT_EQ(after, 5u);
-  const auto rj = read_json(dir / "cut" / "run.json");
-  EXPECT_EQ(rj.at("evaluations_reused_from_log").get<std::size_t>(), before);
-  const auto a = read_json(dir / "whole" / "pareto.json"), b = read_json(dir / "cut" / "pareto.json");
-  EXPECT_EQ(a.at("front").size(), b.at("front").size());
-  for (std::size_t i = 0; i < a["front"].size() && i < b["front"].size(); ++i)
-    EXPECT_EQ(a["front"][i]["objectives"], b["front"][i]["objectives"]);
+  egm_test::expect_killed_study_resumes(dir, small_study(dir, "whole"), small_study(dir, "cut"), 5, 2);
 }
 
 namespace {

@@ -3,7 +3,10 @@
 // folder under the build tree, and design files with one textual change.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,8 +15,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "egm/design.hpp"
 #include "egm/design_io.hpp"
@@ -94,6 +99,63 @@ inline std::string design_error(const std::string& path) {
     return e.what();
   }
   return "";
+}
+
+// Lines of a JSON-lines log (a line cut by a kill does not count); their
+// "key"s into *keys.
+inline std::size_t log_lines(const std::filesystem::path& p, std::set<std::string>* keys = nullptr) {
+  std::ifstream in(p);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    try {
+      const auto j = nlohmann::json::parse(line);
+      if (keys) keys->insert(j.at("key").get<std::string>());
+      ++n;
+    } catch (const std::exception&) {
+    }
+  }
+  return n;
+}
+
+// Starts `cmd` (through /bin/sh, exec'd: the pid is the command's own).
+inline pid_t spawn(const std::string& cmd) {
+  const std::string c = "exec " + cmd;
+  std::vector<char*> argv{const_cast<char*>("sh"), const_cast<char*>("-c"), const_cast<char*>(c.c_str()), nullptr};
+  pid_t pid = -1;
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  return pid;
+}
+
+// Two copies of a study (their output folders "whole" and "cut" beside them
+// in dir): "whole" runs to its budget; "cut" is killed (SIGKILL) once its
+// log holds kill_after evaluations -- inside the study: it must not have
+// finished -- and resumed. Nothing may run twice, and the fronts must agree.
+inline void expect_killed_study_resumes(const std::filesystem::path& dir, const std::string& whole,
+                                        const std::string& cut, std::size_t budget, std::size_t kill_after) {
+  namespace fs = std::filesystem;
+  const std::string b = " --quiet --max-evaluations " + std::to_string(budget) + " > /dev/null 2>&1";
+  ASSERT_EQ(sh(kEgmopt + " optimize " + whole + b), 0);
+  const pid_t pid = spawn(kEgmopt + " optimize " + cut + b);
+  ASSERT_GT(pid, 0);
+  const fs::path log = dir / "cut" / "evaluations.jsonl";
+  for (int k = 0; k < 60000 && log_lines(log) < kill_after; ++k) usleep(10000);
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the study ended before the kill: nothing was cut";
+  const std::size_t before = log_lines(log);
+  ASSERT_GE(before, kill_after);
+  ASSERT_LT(before, budget) << "killed after its last evaluation: resume is not tested";
+  EXPECT_FALSE(fs::exists(dir / "cut" / "pareto.json"));
+  ASSERT_EQ(sh(kEgmopt + " optimize " + cut + " --resume" + b), 0);
+  std::set<std::string> keys;
+  const std::size_t after = log_lines(log, &keys);
+  EXPECT_EQ(after, keys.size()) << "an evaluation was run twice";
+  EXPECT_EQ(after, budget);
+  EXPECT_EQ(read_json(dir / "cut" / "run.json").at("evaluations_reused_from_log").get<std::size_t>(), before);
+  const auto a = read_json(dir / "whole" / "pareto.json"), c = read_json(dir / "cut" / "pareto.json");
+  ASSERT_EQ(a.at("front").size(), c.at("front").size());
+  for (std::size_t i = 0; i < a["front"].size(); ++i) EXPECT_EQ(a["front"][i]["objectives"], c["front"][i]["objectives"]);
 }
 
 // The full evaluation's contract, checked from outside the solver
