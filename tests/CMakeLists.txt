@@ -1,10 +1,13 @@
 # One executable per *_test.cpp, registered with ctest through egm_add_test.
 include(GoogleTest)
-# Executables whose tests take minutes under ASan + UBSan (optimize_cli_test,
-# whole studies through the command line: 5 and 10 min there, against 10-30 s
-# in Release; tehd_test, the whole TEHD model on Case 1B): labelled "sanitizer_slow", which scripts/quality.sh
-# leaves out; the Release suite still runs them.
-set(EGM_SANITIZER_SLOW_TESTS optimize_cli_test tehd_test)
+# Executables whose tests take minutes under ASan + UBSan, labelled
+# "sanitizer_slow", which scripts/quality.sh leaves out (the Release suite
+# runs them): optimize_cli_test (whole studies through the command line),
+# tehd_test (the whole TEHD model at the default FE resolution) and
+# evaluate_switches_test (evaluate's switches through the command line).
+# Their code paths run under the sanitizers on coarse settings:
+# tehd_coarse_test, study_resume_test, evaluate_cli_test.
+set(EGM_SANITIZER_SLOW_TESTS optimize_cli_test tehd_test evaluate_switches_test)
 # Executables of the "slow" label: refined evaluations that hold the
 # validation rows of docs/validation.md (minutes in Release). The default run
 # leaves them out (ctest -LE '^slow$'); CI runs them after it

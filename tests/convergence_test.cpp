@@ -8,9 +8,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
 #include <string>
 
 #include "egm/design_io.hpp"
+#include "egm/ehd.hpp"
 #include "egm/evaluate.hpp"
 
 using namespace egm;
@@ -115,4 +119,42 @@ TEST(Convergence, StepsPerPeriod64Against16OnTheRefinedGrid) {
   EXPECT_LT(s.h_min, 3e-3);
   EXPECT_LT(s.h_max, 4e-3);
   EXPECT_LT(s.gni, 3e-3);
+}
+
+// 8 steps per period against 32: the quick look the README offers
+// (--steps-per-period 8). Measured: total power 7.0e-4, drain leakage
+// 8.1e-3, h min 1.2e-3, GNI 1.6e-3; the leakage power is the one metric that
+// 8 steps do not resolve (5.3e-2 with the zones refined, 0.13 from the face
+// grid alone).
+TEST(Convergence, EightStepsAgainst32) {
+  const Result coarse = run(default_model(0, 8)), fine = run(default_model(0, 32));
+  ASSERT_EQ(coarse.status, EvalStatus::Converged) << coarse.message;
+  ASSERT_EQ(fine.status, EvalStatus::Converged) << fine.message;
+  const Spread s = spread(coarse, fine, case1b_100bar());
+  EXPECT_LT(s.power, 2e-3);
+  EXPECT_LT(s.drain, 2e-2);
+  EXPECT_LT(s.h_min, 3e-3);
+  EXPECT_LT(s.gni, 4e-3);
+  EXPECT_LT(s.leakage_power, 0.12);
+}
+
+// The elastic bushing (isothermal, JFO; FE influence matrices at the default
+// resolution, cached): 32 steps per period against 16. Measured: total
+// power 1.2e-5, drain leakage 4.9e-4, h min 1.3e-4.
+TEST(Convergence, ElasticMarchStepsPerPeriod32Against16) {
+  static const Design d = load_design(std::string(EGM_SOURCE_DIR) + "/designs/case1b.toml");
+  StructureOptions so;
+  const char* cache = std::getenv("EGMOPT_CACHE_DIR");
+  so.cache_dir = cache ? cache : (std::filesystem::temp_directory_path() / "egm_convergence_test_cache").string();
+  auto model = std::make_shared<DeformationModel>(d, so);
+  ASSERT_TRUE(model->ok()) << model->report();
+  ModelOptions o16 = default_model(0, 16, false), o32 = default_model(0, 32, false);
+  o16.deformation = o32.deformation = model;
+  const Result coarse = run(o16), fine = run(o32);
+  ASSERT_EQ(coarse.status, EvalStatus::Converged) << coarse.message;
+  ASSERT_EQ(fine.status, EvalStatus::Converged) << fine.message;
+  const Spread s = spread(fine, coarse, case1b_100bar());
+  EXPECT_LT(s.power, 4e-5);
+  EXPECT_LT(s.drain, 1.5e-3);
+  EXPECT_LT(s.h_min, 4e-4);
 }

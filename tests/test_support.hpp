@@ -47,6 +47,16 @@ inline int sh(const std::string& cmd) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
+// `egmopt evaluate DESIGN` at Case 1B's 100 bar, 1000 rpm on a quick model
+// (isothermal, no cavitation model, 8 steps per pitch: ~0.5 s) plus `extra`,
+// into dir/name (its output in dir/name.txt); the exit code.
+inline int quick_evaluate(const std::filesystem::path& dir, const std::string& name, const std::string& extra,
+                          const std::string& design) {
+  return sh(kEgmopt + " evaluate " + design + " --op pressure_bar=100,speed_rpm=1000 --isothermal --cavitation none " +
+            "--steps-per-period 8 --quiet --out " + (dir / name).string() + " " + extra + " > " +
+            (dir / (name + ".txt")).string() + " 2>&1");
+}
+
 inline nlohmann::json read_json(const std::filesystem::path& p) {
   std::ifstream in(p);
   return nlohmann::json::parse(in);
