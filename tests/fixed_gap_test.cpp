@@ -54,7 +54,7 @@ TEST(FixedGap, DrainLeakageScalesAsHCubed) {
   const double q4 = evaluate_fixed_gap(d, op, uniform(4e-6), 0.05, o).drain_leakage_m3_per_s;
   const double q8 = evaluate_fixed_gap(d, op, uniform(8e-6), 0.05, o).drain_leakage_m3_per_s;
   ASSERT_GT(q2, 0);
-  constexpr double kRelTol = 2e-3;  // of the h^3 ratio (compressibility)
+  constexpr double kRelTol = 3e-4;  // of the h^3 ratio (compressibility; measured 1.1e-4 and 2.9e-5)
   EXPECT_NEAR(q4 / q2 / 8.0, 1.0, kRelTol);
   EXPECT_NEAR(q8 / q4 / 8.0, 1.0, kRelTol);
   // Constant fluid: exact to round-off.
@@ -62,7 +62,7 @@ TEST(FixedGap, DrainLeakageScalesAsHCubed) {
   dc.fluid = Fluid::constant(850, 0.026);
   const double c2 = evaluate_fixed_gap(dc, op, uniform(2e-6), 0.05, o).drain_leakage_m3_per_s;
   const double c4 = evaluate_fixed_gap(dc, op, uniform(4e-6), 0.05, o).drain_leakage_m3_per_s;
-  EXPECT_NEAR(c4 / c2 / 8.0, 1.0, 1e-9);
+  EXPECT_NEAR(c4 / c2 / 8.0, 1.0, 1e-12);  // (measured 2e-16)
 }
 
 // With no pressure difference the torque is pure Couette shear,
@@ -124,7 +124,7 @@ TEST(FixedGap, NetFlowErrorIsRoundOff) {
   s.dh0_m_per_s = 1e-5;  // and squeezing
   const auto r = evaluate_fixed_gap(d, op_at(150, 2000), s, 0.1, FixedGapOptions{});
   ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_LT(r.net_flow_error, 1e-9);
+  EXPECT_LT(r.net_flow_error, 1e-12);  // of the drain leakage (measured 2.1e-13)
   EXPECT_GT(r.drain_leakage_m3_per_s, 0);
   EXPECT_GT(r.shear_power_w, 0);
   // the film pushes the bushing away and its resultant lies on the delivery (-y) side
