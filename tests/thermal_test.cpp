@@ -183,11 +183,12 @@ TEST(ThermalFixedGap, EnergyBalanceOfTheGap) {
   const FixedGapResult r = evaluate_fixed_gap(d, op, s, 0.0, o);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_TRUE(r.thermal_converged);
-  constexpr double kBalanceTol = 1e-8;  // of the heat generated (the issue asks 1 %)
+  // exact to the JFO Newton's and the linear solves' residuals (measured 1.6e-12)
+  constexpr double kBalanceTol = 5e-12;  // of the heat generated
   EXPECT_LT(r.heat_balance_error, kBalanceTol);
   for (const GearGapResult& G : r.gears) EXPECT_LT(G.thermal.balance_error, kBalanceTol);
   const double mech = r.shear_power_w + r.leakage_power_w + r.contact_friction_power_w;
-  constexpr double kPowerTol = 0.05;  // flow-factor dissipation vs the mechanical power, mixed film
+  constexpr double kPowerTol = 6e-3;  // flow-factor dissipation vs the mechanical power, mixed film (measured 2.7e-3)
   EXPECT_NEAR(r.heat_generated_w, mech, kPowerTol * mech);
   EXPECT_GT(r.mean_film_temperature_k, op.temperature_k);
   EXPECT_GT(r.max_film_temperature_k, r.mean_film_temperature_k);
@@ -218,6 +219,46 @@ const Result& case1b_thermal() {
   return r;
 }
 }  // namespace
+
+// Where the thermal model fails, it says so and reports nothing as a result:
+// the energy equation's bad inputs are statuses with their reason; a
+// fixed-gap coupling that does not settle within its iterations fails the
+// evaluation naming that; and a full evaluation whose energy equation cannot
+// be solved (no heat capacity, no conduction: a zero matrix, built here on
+// purpose) fails with the reason, naming the gear and the period.
+TEST(ThermalFailures, AreStatusesWithTheirReason) {
+  const Design d = load_design(kDesigns + "case1b.toml");
+  {
+    ThermalSolution none = solve_film_temperature(ThermalProblem{});
+    EXPECT_FALSE(none.ok());
+    EXPECT_NE(none.message.find("no film problem"), std::string::npos) << none.message;
+  }
+  OperatingCondition op = case1b_op();
+  BushingState s;
+  s.h0_m = 2e-6;
+  s.h1_m = 6e-6;
+  s.h2_m = 3e-6;
+  FixedGapOptions fo;
+  fo.thermal = true;
+  fo.max_thermal_iterations = 1;
+  const FixedGapResult one = evaluate_fixed_gap(d, op, s, 0.0, fo);
+  EXPECT_FALSE(one.ok);
+  EXPECT_FALSE(one.thermal_converged);
+  EXPECT_NE(one.message.find("thermal coupling not converged in 1 iterations"), std::string::npos) << one.message;
+  Design cold = d;
+  cold.fluid = Fluid::constant(850, 0.026);
+  cold.fluid.constant_specific_heat_j_per_kgk = 0;
+  cold.fluid.constant_thermal_conductivity_w_per_mk = 0;
+  ModelOptions o = case1b_options();
+  o.thermal_options.inplane_conduction = false;
+  cold.gears.material.thermal_conductivity_w_per_mk = 0;
+  for (auto& m : cold.bushing.materials) m.material.thermal_conductivity_w_per_mk = 0;
+  const Result r = evaluate(cold, op, o);
+  EXPECT_EQ(r.status, EvalStatus::Failed);
+  EXPECT_NE(r.message.find("gear thermal: "), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("energy equation"), std::string::npos) << r.message;
+  EXPECT_FALSE(r.end_state);
+}
 
 TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
   const OperatingCondition op = case1b_op();
