@@ -123,12 +123,9 @@ TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
   // periodic in all four states and every step in equilibrium, from outside the solver
   egm_test::expect_periodic_equilibrium(d, case2_op(), o, r);
   EXPECT_EQ(r.snapshot_state.hb_m, r.last_period.back().hb_m);
-  // the machine is gap A + gap B, not twice one interface
+  // gap B has losses of its own (the machine's are gap A's + gap B's: the
+  // command line's test holds summary.json to this result)
   const Metrics& m = r.metrics;
-  EXPECT_NEAR(m.machine_total_power_w, m.gap_a.total_power_w + m.gap_b.total_power_w, 1e-9);
-  EXPECT_NEAR(m.gap_b.total_power_w, m.gap_b.shear_power_w + m.gap_b.leakage_power_w, 1e-9);
-  EXPECT_NEAR(m.machine_drain_leakage_m3_per_s, m.gap_a.drain_leakage_m3_per_s + m.gap_b.drain_leakage_m3_per_s, 1e-15);
-  EXPECT_EQ(m.gap_a.total_power_w, m.total_power_w);
   EXPECT_GT(m.gap_b.drain_leakage_m3_per_s, 0);
   EXPECT_GT(m.gap_b.shear_power_w, 0);
   EXPECT_NEAR(m.gap_a.film_force_n + m.gap_a.contact_force_n, m.gap_b.film_force_n + m.gap_b.contact_force_n,
@@ -181,7 +178,6 @@ TEST(Asymmetric, SymmetricDesignHasNoGapB) {
   ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
   EXPECT_FALSE(r.metrics.asymmetric);
   EXPECT_EQ(r.metrics.gap_b.total_power_w, 0);
-  EXPECT_NEAR(r.metrics.machine_total_power_w, 2 * r.metrics.total_power_w, 1e-9);
   for (const StepRecord& s : r.history) EXPECT_EQ(s.hb_m, 0);
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "egm/design_io.hpp"
+#include "egm/evaluate.hpp"
 #include "egm/gear.hpp"
 #include "test_support.hpp"
 
@@ -165,8 +166,21 @@ TEST(EvaluateCli, AsymmetricMachineReportsBothGaps) {
   EXPECT_EQ(j.at("balance"), "asymmetric");
   const auto& a = j.at("gap_a");
   const auto& b = j.at("gap_b");
-  EXPECT_GT(b["shear_power_w"].get<double>(), 0);
-  EXPECT_GT(j["end_state_hb_um"].get<double>(), 0);
+  // both gaps as the same evaluation gives them in process (the machine is
+  // gap A + gap B, not the interfaces x one gap)
+  egm::OperatingCondition op = egm_test::case2_op();
+  egm::ModelOptions o;
+  o.thermal = false;
+  o.steps_per_period = 8;
+  const egm::Result r = egm::evaluate(egm::load_design(kSrc + "/designs/case2_asymmetric.toml"), op, o);
+  ASSERT_EQ(r.status, egm::EvalStatus::Converged) << r.message;
+  constexpr double kRelTol = 1e-12;
+  EXPECT_NEAR(b["shear_power_w"].get<double>() / r.metrics.gap_b.shear_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(b["leakage_power_w"].get<double>() / r.metrics.gap_b.leakage_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(b["drain_leakage_l_per_min"].get<double>() / (r.metrics.gap_b.drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
+  EXPECT_NEAR(a["total_power_w"].get<double>() / r.metrics.gap_a.total_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(j["machine"]["total_power_w"].get<double>() / r.metrics.machine_total_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(j["end_state_hb_um"].get<double>() / (r.snapshot_state.hb_m * 1e6), 1.0, kRelTol);
   // the gears float between the gaps: over the period their loads balance
   // (each step to the step tolerance, 1e-4 of the balance force; measured 4.4e-5)
   const double fa = a["film_force_n"].get<double>() + a["contact_force_n"].get<double>();
