@@ -56,9 +56,15 @@ TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
   auto model = std::make_shared<DeformationModel>(d, so);
   ASSERT_TRUE(model->ok()) << model->report();
   o.deformation = model;
+  o.verify_step_equilibrium = true;
   ASSERT_TRUE(o.elastic && o.thermal && o.thermal_deformation);  // all on
   const Result r = evaluate(d, op, o);
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
+  // every step in equilibrium, and one more period from the reported state
+  // (every step's deformation, temperatures and thermal shape) comes back
+  double drift = 0;
+  egm_test::expect_periodic_equilibrium(d, op, o, r, &drift);
+  EXPECT_LT(drift, 0.2 * o.periodic_tolerance);  // measured 1.35e-4 of the gap
   const Metrics& m = r.metrics;
   std::printf("  TEHD: %d periods, %d film solves, %.1f s; power %.3f W (rigid %.3f W); h min/max %.3f / %.3f um "
               "(rigid %.3f / %.3f um); film T max %.2f C; thermal deformation %.3f .. %.3f um\n",
@@ -68,7 +74,7 @@ TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
   EXPECT_LE(r.periodic_error, o.periodic_tolerance);
   EXPECT_LE(m.temperature_change_k, o.thermal_tolerance_k);
   EXPECT_LE(m.thermal_deformation_change_m, o.thermal_deformation_tolerance_m);
-  EXPECT_LT(m.heat_balance_error, 1e-2);
+  EXPECT_LT(m.heat_balance_error, 1e-12);  // exact to round-off (measured 5.5e-16)
   EXPECT_GT(m.h_max_m, rigid.metrics.h_max_m + 1e-6);
   EXPECT_GT(m.h_min_m, 0);
   EXPECT_NE(m.thermal_deformation_min_m, 0);
@@ -259,7 +265,7 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
     const ThermalSolution& T = G.thermal;
     ASSERT_TRUE(T.ok()) << T.message;
     ASSERT_EQ(G.problem.temperature_k_cell.size(), G.problem.h_m.size()) << "gap B's film solved isothermal";
-    EXPECT_LT(T.balance_error, 1e-8);
+    EXPECT_LT(T.balance_error, 1e-12);  // round-off (measured 2e-15, 3.9e-15)
     generated += T.generated_w();
     double worst = 0;
     for (std::size_t c = 0; c < G.problem.h_m.size(); ++c)
@@ -268,7 +274,8 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
     EXPECT_LE(worst, o.thermal_tolerance_k) << "gear " << g;
   }
   const double mech = last.shear_power_b_w + last.leakage_power_b_w;
-  constexpr double kPowerTol = 0.05;  // flow-factor dissipation vs the mechanical power, mixed film (as gap A's)
+  // flow-factor dissipation vs the mechanical power, mixed film (as gap A's; measured 2e-4)
+  constexpr double kPowerTol = 1e-3;
   EXPECT_NEAR(generated, mech, kPowerTol * mech);
   EXPECT_GT(m.gap_b.mean_film_temperature_k, op.temperature_k + 2);
   EXPECT_GT(m.gap_b.max_film_temperature_k, m.gap_b.mean_film_temperature_k);
