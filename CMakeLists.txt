@@ -15,8 +15,10 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(EgmDependencies)   # every find_package, each naming its Debian package
 include(EgmQuality)        # warnings, EGM_WERROR, EGM_SANITIZE, EGM_FUZZ
 
-add_subdirectory(solver)
-add_subdirectory(optimizer)
+add_subdirectory(solver)    # egm_solver: the physics
+add_subdirectory(input)     # egm_input: design files and their tables
+add_subdirectory(report)    # egm_report: outputs and pictures
+add_subdirectory(optimizer) # egm_optimizer and the egmopt command line
 if(EGM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -26,7 +28,8 @@ if(EGM_BUILD_BENCH)
 endif()
 if(EGM_FUZZ)
   # Coverage feedback for the fuzzer from the readers and everything they call.
-  target_compile_options(egm_solver PRIVATE -fsanitize=fuzzer-no-link)
-  target_compile_options(egm_optimizer PRIVATE -fsanitize=fuzzer-no-link)
+  foreach(lib egm_solver egm_input egm_optimizer)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   add_subdirectory(fuzz)
 endif()

@@ -1,10 +1,11 @@
 // Fuzz target: contact-law tables (CSV h_over_sigma,p_over_Estar,area_fraction;
-// egm::make_table_contact_law). An accepted table is also evaluated across and
+// egm::parse_contact_table, then the law of its rows). An accepted table is also evaluated across and
 // beyond its range: contact pressure finite and >= 0, area fraction in [0, 1].
 #include <cmath>
 #include <limits>
 
 #include "egm/contact.hpp"
+#include "egm/table_readers.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -15,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   p.composite_modulus_pa = 1.15e11;
   p.table_path = path;
   try {
-    const auto law = egm::make_table_contact_law(p, egm_fuzz::text_of(data, size));
+    p.table = egm::parse_contact_table(egm_fuzz::text_of(data, size), path);
+    const auto law = egm::make_contact_law(p);
     for (double s : {-1e3, -1.0, 0.0, 0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 10.0, 1e6,
                      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
       const egm::ContactState c = law->at(s * p.sigma_m);

@@ -16,7 +16,7 @@ set(EGM_SLOW_TESTS convergence_test)
 function(egm_add_test src)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE egm_optimizer egm_solver GTest::gtest_main
+  target_link_libraries(${name} PRIVATE egm_optimizer PNG::PNG GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   egm_warnings(${name})
   add_dependencies(${name} egmopt)  # CLI end-to-end tests run the binary

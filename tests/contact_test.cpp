@@ -1,5 +1,7 @@
 // Asperity contact laws (solver/src/contact.cpp, PHYSICS.md §8).
 #include "egm/contact.hpp"
+#include "egm/table_readers.hpp"
+#include "egm/text_input.hpp"
 
 #include <gtest/gtest.h>
 
@@ -57,14 +59,12 @@ std::filesystem::path temp_file(const std::string& name, const std::string& text
   return path;
 }
 
-// The InputError message of make_contact_law for a table file with this text.
+// The InputError message of reading a contact table file with this text.
 std::string table_error(const std::string& name, const std::string& text, std::string* path_out = nullptr) {
-  auto p = gt_params();
-  p.model = "table";
-  p.table_path = temp_file(name, text).string();
-  if (path_out) *path_out = p.table_path;
+  const std::string path = temp_file(name, text).string();
+  if (path_out) *path_out = path;
   try {
-    egm::make_contact_law(p);
+    egm::parse_contact_table(egm::read_text_file(path, "contact table"), path);
   } catch (const egm::InputError& e) {
     return e.what();
   }
@@ -318,10 +318,12 @@ TEST(ElasticPlasticLaw, FullyPlasticLimitCarriesHardnessOverTheRealArea) {
 // ----------------------------------------------------------------------------
 // Table law.
 
+// A table law's parameters, its rows read from the file (egm/table_readers.hpp).
 egm::ContactParams table_params(const std::string& path) {
   auto p = gt_params();
   p.model = "table";
   p.table_path = path;
+  p.table = egm::parse_contact_table(egm::read_text_file(path, "contact table"), path);
   return p;
 }
 
@@ -405,11 +407,10 @@ TEST(TableLaw, BadFilesNameTheFileAndTheLine) {
   msg = table_error("one_row.csv", "h_over_sigma,p_over_Estar,area_fraction\n0,1e-3,0.1\n", &path);
   EXPECT_EQ(msg.rfind(path + ":2: expected at least 2 data rows", 0), 0u) << msg;
 
-  auto p = table_params("/nonexistent/dir/table.csv");
   EXPECT_THROW(
       {
         try {
-          egm::make_contact_law(p);
+          table_params("/nonexistent/dir/table.csv");
         } catch (const egm::InputError& e) {
           EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/table.csv"), std::string::npos);
           throw;
@@ -454,8 +455,9 @@ TEST(MakeContactLaw, RejectsBadParameters) {
   p = ep_params(1e9);
   p.poisson_ratio = 0.5;
   EXPECT_NE(params_error(p).find("poisson_ratio"), std::string::npos);
-  p = table_params("");
-  EXPECT_NE(params_error(p).find("table_path"), std::string::npos);
+  p = gt_params();
+  p.model = "table";  // and no rows
+  EXPECT_NE(params_error(p).find("at least 2 rows"), std::string::npos);
   // Hardness is not needed by Greenwood-Tripp.
   EXPECT_NO_THROW(egm::make_contact_law(gt_params()));
 }

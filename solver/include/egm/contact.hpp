@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "egm/design.hpp"  // ContactTable
 #include "egm/structured_grid.hpp"
 
 namespace egm {
@@ -47,7 +48,8 @@ struct ContactParams {
   double sigma_over_beta = 0.01;    // sigma / asperity radius, typical 1e-3 to 1e-2
   double composite_modulus_pa = 0;  // E*: 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2
   double hardness_pa = 0;           // of the softer surface (elastic-plastic cap)
-  std::string table_path;           // model "table": CSV h_over_sigma,p_over_Estar,area_fraction
+  ContactTable table;               // model "table": its rows (input: egm/contact_table.hpp)
+  std::string table_path;           // and the file they came from (for its name)
   double poisson_ratio = 0.3;       // of the softer surface: yield factor K = 0.454 + 0.41 nu
                                     // (Chang-Etsion-Bogy 1987), elastic-plastic only, [0, 0.5)
 };
@@ -60,12 +62,8 @@ struct ContactParams {
 //     GT exactly when the hardness is large;
 //   "table": CSV, linear in h/sigma, held at both ends.
 // Throws InputError for bad parameters, an unknown model (listing the valid
-// ones) and a bad table (naming the CSV file and line).
+// ones) and a bad table.
 std::unique_ptr<ContactLaw> make_contact_law(const ContactParams& p);
-// Model "table" from the CSV's text instead of the file p.table_path (which
-// then only names it in messages); make_contact_law reads the file (at most
-// 16 MiB) and calls this.
-std::unique_ptr<ContactLaw> make_table_contact_law(const ContactParams& p, std::string_view csv);
 
 // Contact on a film grid: per cell pressure, real-area fraction, friction
 // stress mu_f p_c opposing the sliding velocity, and contact heat mu_f p_c |U|;

@@ -112,13 +112,21 @@ struct ToothSpacePressureModel {
   std::vector<double> table_angle_rad, table_p_norm;
 };
 
+// A tabulated contact law: rows of h_T / sigma (strictly increasing), the
+// nominal contact pressure / E* and the real-area fraction (both in [0, 1]);
+// linear between rows, held at both ends.
+struct ContactTable {
+  std::vector<double> h_over_sigma, p_over_estar, area_fraction;
+};
+
 // Asperity contact between gear and bushing faces (PHYSICS.md §8).
 struct ContactSpec {
   std::string model = "greenwood_tripp";  // "greenwood_tripp" | "elastic_plastic" | "table"
   double eta_beta_sigma = 0.04;           // asperity density x radius x sigma
   double sigma_over_beta = 0.01;          // sigma / asperity radius
   double friction_coefficient = 0.1;      // mu_f (seed 3.26)
-  std::string table_path;                 // model "table": CSV h_over_sigma,p_over_Estar,area_fraction
+  std::string table_path;                 // model "table": the CSV h_over_sigma,p_over_Estar,area_fraction
+  ContactTable table;                     // and its rows, read with the design
 };
 
 struct Design {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "egm/gear.hpp"
+#include "egm/table_readers.hpp"
 #include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
 
@@ -45,38 +46,6 @@ void read_tsv_table(const TomlReader& t, ToothSpacePressureModel& m, const std::
 }
 
 }  // namespace
-
-void parse_tooth_space_pressure_table(std::string_view csv, const std::string& path, ToothSpacePressureModel& m) {
-  m.table_angle_rad.clear();
-  m.table_p_norm.clear();
-  std::istringstream in{std::string(csv)};
-  std::string line;
-  int lineno = 0;
-  double last = -1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    double a, v;
-    char comma;
-    if (!(ls >> a >> comma >> v) || comma != ',') {
-      if (lineno == 1) continue;  // header
-      throw InputError(path + ":" + std::to_string(lineno) +
-                       ": expected 'travel_angle_deg,p_norm' with two numbers");
-    }
-    if (a <= last || a < 0 || a > 360)
-      throw InputError(path + ":" + std::to_string(lineno) +
-                       ": travel_angle_deg must increase strictly within [0, 360]");
-    if (v < -0.5 || v > 1.5)
-      throw InputError(path + ":" + std::to_string(lineno) +
-                       ": p_norm expected in [-0.5, 1.5] (0 = inlet, 1 = outlet)");
-    last = a;
-    m.table_angle_rad.push_back(a * kDeg);
-    m.table_p_norm.push_back(v);
-  }
-  if (m.table_angle_rad.size() < 2)
-    throw InputError(path + ": tooth-space pressure table needs at least 2 rows");
-}
 
 Polygon twin_circle_outline(double d, double rb, int n) {
   Polygon p;
@@ -258,6 +227,8 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
       std::filesystem::path tp(c->string("table_csv", "CSV file h_over_sigma,p_over_Estar,area_fraction"));
       if (tp.is_relative()) tp = std::filesystem::path(path).parent_path() / tp;
       d.contact.table_path = tp.string();
+      d.contact.table = parse_contact_table(read_text_file(d.contact.table_path, "contact table (contact.table_csv)"),
+                                            d.contact.table_path);
     }
     c->finish();
   }

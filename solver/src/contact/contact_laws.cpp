@@ -23,7 +23,6 @@
 #include <string_view>
 
 #include "egm/input_error.hpp"
-#include "egm/text_input.hpp"
 
 namespace egm {
 namespace {
@@ -174,6 +173,20 @@ void check_common(const ContactParams& p) {
           "composite_modulus_pa (E*) must be > 0 Pa, got " + num(p.composite_modulus_pa));
 }
 
+// A table law's rows (input/src/contact_table.cpp reads them from a file and
+// checks each row there, naming its line; this is the law's own check).
+void check_table(const ContactTable& t) {
+  require(t.h_over_sigma.size() >= 2 && t.p_over_estar.size() == t.h_over_sigma.size() &&
+              t.area_fraction.size() == t.h_over_sigma.size(),
+          "model \"table\" needs at least 2 rows of h_over_sigma, p_over_Estar, area_fraction (table_csv)");
+  for (std::size_t k = 0; k < t.h_over_sigma.size(); ++k) {
+    require(std::isfinite(t.h_over_sigma[k]) && (k == 0 || t.h_over_sigma[k] > t.h_over_sigma[k - 1]),
+            "table: h_over_sigma must be finite and increase strictly");
+    require(t.p_over_estar[k] >= 0 && t.p_over_estar[k] <= 1, "table: p_over_Estar must be in [0, 1]");
+    require(t.area_fraction[k] >= 0 && t.area_fraction[k] <= 1, "table: area_fraction must be in [0, 1]");
+  }
+}
+
 void check_asperities(const ContactParams& p) {
   require(std::isfinite(p.eta_beta_sigma) && p.eta_beta_sigma > 0,
           "eta_beta_sigma must be > 0 (typical 0.03-0.05), got " + num(p.eta_beta_sigma));
@@ -315,12 +328,11 @@ class ElasticPlasticLaw : public ContactLaw {
 // last the last (which should be ~0). '#' lines and blank lines are skipped.
 class TableLaw : public ContactLaw {
  public:
-  TableLaw(const ContactParams& p, std::string_view csv)
-      : sigma_(p.sigma_m), estar_(p.composite_modulus_pa), path_(p.table_path) {
-    read(csv);
-  }
+  TableLaw(const ContactParams& p)
+      : sigma_(p.sigma_m), estar_(p.composite_modulus_pa), path_(p.table_path), t_(p.table) {}
 
   ContactState at(double h_m) const override {
+    const std::vector<double>&hs_ = t_.h_over_sigma, &ps_ = t_.p_over_estar, &as_ = t_.area_fraction;
     const double s = h_m / sigma_;
     if (std::isnan(s)) return {s, s};
     ContactState c;
@@ -340,83 +352,9 @@ class TableLaw : public ContactLaw {
   double composite_modulus_pa() const override { return estar_; }
 
  private:
-  [[noreturn]] void fail(int line, const std::string& what) const {
-    throw InputError(path_ + ":" + std::to_string(line) + ": " + what);
-  }
-
-  static std::vector<std::string> split(const std::string& line) {
-    std::vector<std::string> f;
-    std::string cur;
-    for (char ch : line) {
-      if (ch == ',') { f.push_back(cur); cur.clear(); } else if (ch != '\r') { cur += ch; }
-    }
-    f.push_back(cur);
-    for (auto& s : f) {  // trim blanks
-      const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
-      s = b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-    }
-    return f;
-  }
-
-  static bool parse_double(const std::string& s, double& v) {
-    const char* b = s.data();
-    const char* e = b + s.size();
-    if (b != e && *b == '+') ++b;
-    const auto r = std::from_chars(b, e, v);
-    return r.ec == std::errc() && r.ptr == e && std::isfinite(v);
-  }
-
-  void read(std::string_view csv) {
-    std::istringstream in{std::string(csv)};
-    static const char* kCols[3] = {"h_over_sigma", "p_over_Estar", "area_fraction"};
-    const std::string expected_header = "expected a header naming the columns h_over_sigma,p_over_Estar,area_fraction";
-    int col[3] = {-1, -1, -1};
-    std::size_t n_fields = 0;
-    bool have_header = false;
-    std::string line;
-    int lineno = 0;
-    while (std::getline(in, line)) {
-      ++lineno;
-      const auto first = line.find_first_not_of(" \t\r");
-      if (first == std::string::npos || line[first] == '#') continue;
-      const std::vector<std::string> f = split(line);
-      if (!have_header) {
-        for (std::size_t i = 0; i < f.size(); ++i)
-          for (int c = 0; c < 3; ++c)
-            if (f[i] == kCols[c]) {
-              if (col[c] >= 0) fail(lineno, expected_header + " (column '" + kCols[c] + "' appears twice)");
-              col[c] = static_cast<int>(i);
-            }
-        for (int c = 0; c < 3; ++c)
-          if (col[c] < 0) fail(lineno, expected_header + " (missing column '" + kCols[c] + "')");
-        n_fields = f.size();
-        have_header = true;
-        continue;
-      }
-      if (f.size() != n_fields)
-        fail(lineno, "expected " + std::to_string(n_fields) + " comma-separated fields as in the header, got " +
-                         std::to_string(f.size()));
-      double v[3];
-      for (int c = 0; c < 3; ++c)
-        if (!parse_double(f[col[c]], v[c]))
-          fail(lineno, std::string("expected a finite number for ") + kCols[c] + ", got '" + f[col[c]] + "'");
-      if (!hs_.empty() && !(v[0] > hs_.back()))
-        fail(lineno, "expected h_over_sigma to increase strictly (" + num(v[0]) + " after " + num(hs_.back()) + ")");
-      // p_c / E* beyond 1 is no contact law (hardness caps it near 0.1); unbounded,
-      // E* x 1e308 overflowed to an infinite contact pressure (fuzz/contact_table_fuzz).
-      if (v[1] < 0 || v[1] > 1) fail(lineno, "expected p_over_Estar in [0, 1], got " + num(v[1]));
-      if (v[2] < 0 || v[2] > 1) fail(lineno, "expected area_fraction in [0, 1], got " + num(v[2]));
-      hs_.push_back(v[0]);
-      ps_.push_back(v[1]);
-      as_.push_back(v[2]);
-    }
-    if (!have_header) fail(std::max(lineno, 1), expected_header + " (file is empty)");
-    if (hs_.size() < 2) fail(lineno, "expected at least 2 data rows, got " + std::to_string(hs_.size()));
-  }
-
   double sigma_, estar_;
   std::string path_;
-  std::vector<double> hs_, ps_, as_;
+  ContactTable t_;
 };
 
 }  // namespace
@@ -441,11 +379,6 @@ double greenwood_tripp_F52(double l) {
   return F52_closed(l);
 }
 
-std::unique_ptr<ContactLaw> make_table_contact_law(const ContactParams& p, std::string_view csv) {
-  check_common(p);
-  return std::make_unique<TableLaw>(p, csv);
-}
-
 std::unique_ptr<ContactLaw> make_contact_law(const ContactParams& p) {
   if (p.model == "greenwood_tripp") {
     check_common(p);
@@ -464,8 +397,8 @@ std::unique_ptr<ContactLaw> make_contact_law(const ContactParams& p) {
   }
   if (p.model == "table") {
     check_common(p);
-    require(!p.table_path.empty(), "model \"table\" needs table_path (CSV h_over_sigma,p_over_Estar,area_fraction)");
-    return std::make_unique<TableLaw>(p, read_text_file(p.table_path, "contact table (model \"table\", key table_path)"));
+    check_table(p.table);
+    return std::make_unique<TableLaw>(p);
   }
   throw InputError("contact: unknown contact model '" + p.model +
                    "'. Valid contact models are: greenwood_tripp elastic_plastic table");

@@ -123,6 +123,7 @@ std::unique_ptr<ContactLaw> design_contact_law(const Design& d) {
   cp.hardness_pa = soft.hardness_pa;
   cp.poisson_ratio = soft.poisson_ratio;
   cp.table_path = d.contact.table_path;
+  cp.table = d.contact.table;
   return make_contact_law(cp);
 }
 

@@ -7,6 +7,7 @@
 
 #include "egm/design.hpp"
 #include "egm/input_error.hpp"
+#include "egm/table_readers.hpp"  // the CSV tables a design names
 
 namespace egm {
 
@@ -15,13 +16,6 @@ Design load_design(const std::string& path);
 // The same from the design file's text: path names it in messages and anchors
 // relative table paths. load_design reads the file (at most 16 MiB) and calls this.
 Design load_design_text(std::string_view toml_text, const std::string& path);
-
-// A tooth-space pressure table (model = "table"): CSV rows travel_angle_deg,p_norm
-// (an optional header line, '#' comments), angles strictly increasing in
-// [0, 360], p_norm in [-0.5, 1.5], at least 2 rows; fills m.table_angle_rad and
-// m.table_p_norm. path names the file in messages.
-void parse_tooth_space_pressure_table(std::string_view csv, const std::string& path,
-                                      ToothSpacePressureModel& m);
 
 // Cross-checks that need the geometry (pointed teeth, contact ratio, grooves
 // inside the outline, ...). Called by load_design; public so that code that
