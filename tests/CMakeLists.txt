@@ -1,4 +1,7 @@
-# One executable per *_test.cpp, registered with ctest through egm_add_test.
+# One executable per *_test.cpp, registered with ctest through egm_add_test:
+# unit/ (one piece on its own), verification/ (against closed forms and
+# published results), scenario/ (whole evaluations of the machines), cli/
+# (the egmopt command as a user runs it).
 include(GoogleTest)
 # Executables whose tests take minutes under ASan + UBSan, labelled
 # "sanitizer_slow", which scripts/quality.sh leaves out (the Release suite
@@ -20,6 +23,7 @@ function(egm_add_test src)
                         nlohmann_json::nlohmann_json)
   egm_warnings(${name})
   add_dependencies(${name} egmopt)  # CLI end-to-end tests run the binary
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # test_support.hpp
   target_compile_definitions(${name} PRIVATE
     EGM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EGM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(name IN_LIST EGM_SLOW_TESTS)
@@ -30,7 +34,7 @@ function(egm_add_test src)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endfunction()
-file(GLOB EGM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB EGM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cpp)
 foreach(t ${EGM_TESTS})
   egm_add_test(${t})
 endforeach()
