@@ -1,4 +1,4 @@
-// Influence matrices of Case 1B (PHYSICS.md §9) at the default resolution:
+// Influence matrices of Case 1B (docs/model.md §9) at the default resolution:
 // build time per phase, DOFs, panels, factor size and the process's peak RSS
 // (getrusage); the RHS strategy (parallel single-RHS back-substitution vs
 // blocked multi-RHS solves); the accuracy of the panel representation and of

@@ -28,7 +28,7 @@
 
 namespace egm_test {
 
-// A Case 2 condition of the seed's Ch. 7 (REFERENCE_CASES.md): 0.3 p_ref at
+// A Case 2 condition of the seed's Ch. 7 (docs/reference_cases.md): 0.3 p_ref at
 // 0.78 n_ref, inlet 0.05 p_ref (p_ref 207 bar, n_ref 10000 rpm).
 inline egm::OperatingCondition case2_op() {
   egm::OperatingCondition op;
@@ -169,7 +169,7 @@ inline void expect_killed_study_resumes(const std::filesystem::path& dir, const 
 }
 
 // The full evaluation's contract, checked from outside the solver
-// (PHYSICS.md §11-§12):
+// (docs/model.md §11-§12):
 // (1) every step of the last period is in equilibrium: from the loads the
 //     record holds (with ModelOptions::verify_step_equilibrium, those of an
 //     evaluation at the step's final state and rates), film + contact + face

@@ -167,7 +167,7 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
       bal.fail("hp_area_mm2", "HP + LP balance areas exceed the bushing's back face (" +
                                   std::to_string(face_area / (kMm * kMm)) + " mm^2)");
     bal.finish();
-    if (auto fr = b.table_opt("friction")) {  // casing friction (PHYSICS.md §11, seed Eqs. 3.41-3.42)
+    if (auto fr = b.table_opt("friction")) {  // casing friction (docs/model.md §11, seed Eqs. 3.41-3.42)
       if (s.type != BushingType::BearingBlock)
         fr->fail("coefficient", "[bushing.friction] is only valid for type = \"bearing_block\" (a pressure plate does not slide in the casing)");
       FrictionSpec f;

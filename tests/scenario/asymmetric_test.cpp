@@ -1,4 +1,4 @@
-// The asymmetric machine (issue 10, PHYSICS.md §11, seed Ch. 7): a floating
+// The asymmetric machine (issue 10, docs/model.md §11, seed Ch. 7): a floating
 // bearing block on one side (gap A, 3 DOF, casing friction), a solid bearing
 // on the other (gap B, uniform rigid gap h_B), the gears floating axially
 // between the two; designs/case2_asymmetric.toml.

@@ -1,4 +1,4 @@
-// The whole model at once (PHYSICS.md §4-§13): mixed film with flow factors,
+// The whole model at once (docs/model.md §4-§13): mixed film with flow factors,
 // JFO cavitation, asperity contact, elastic deformation of bushing and gears
 // (EHD iteration in every implicit step), thermal film with the solids'
 // thermal deformation -- the full evaluation of Case 1B at 100 bar,

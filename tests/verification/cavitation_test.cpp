@@ -1,5 +1,5 @@
 // Verification of the cavitation models of the film solver (egm/film.hpp,
-// PHYSICS.md §5): the mass-conserving JFO / Elrod-Adams complementarity
+// docs/model.md §5): the mass-conserving JFO / Elrod-Adams complementarity
 // (CavitationModel::MassConserving) against two exact 1-D solutions derived
 // here, the Swift-Stieber clamp against the same problems, and 2-D sanity
 // checks (bounds, complementarity, mass balance) with an incompressible and

@@ -1,4 +1,4 @@
-// Asperity contact laws (solver/src/contact.cpp, PHYSICS.md §8).
+// Asperity contact laws (solver/src/contact.cpp, docs/model.md §8).
 #include "egm/contact.hpp"
 #include "egm/table_readers.hpp"
 #include "egm/text_input.hpp"
@@ -75,11 +75,11 @@ std::string table_error(const std::string& name, const std::string& text, std::s
 // Greenwood-Tripp integrals.
 
 TEST(GreenwoodTrippIntegrals, ValuesAtZero) {
-  // PHYSICS.md §8: F_5/2(0) = 0.61663, F_2(0) = 0.5; exact half-normal moments.
+  // docs/model.md §8: F_5/2(0) = 0.61663, F_2(0) = 0.5; exact half-normal moments.
   constexpr double kRelTol = 1e-13;  // of the exact Gamma-function values
   EXPECT_NEAR(egm::greenwood_tripp_F2(0.0), 0.5, kRelTol * 0.5);
   EXPECT_NEAR(egm::greenwood_tripp_F52(0.0), F_at_zero(2.5), kRelTol * F_at_zero(2.5));
-  EXPECT_NEAR(egm::greenwood_tripp_F52(0.0), 0.61663, 5e-6);  // the 5 digits PHYSICS.md prints
+  EXPECT_NEAR(egm::greenwood_tripp_F52(0.0), 0.61663, 5e-6);  // the 5 digits docs/model.md prints
 }
 
 TEST(GreenwoodTrippIntegrals, MatchDirectQuadratureOfTheDefiningIntegral) {
@@ -249,7 +249,7 @@ BruteForce brute_force_ep(const egm::ContactParams& c, double h_m) {
 TEST(ElasticPlasticLaw, MatchesDimensionalPairIntegral) {
   constexpr double kRelTol = 1e-7;  // of the brute-force value (its own error <= 1e-8, measured)
   // Hertz everywhere (huge hardness): the dimensional pair integral must give
-  // PHYSICS.md's K' E* F_5/2 and pi^2 (eta beta sigma)^2 F_2, which checks the
+  // docs/model.md's K' E* F_5/2 and pi^2 (eta beta sigma)^2 F_2, which checks the
   // pair geometry (R = beta/2, offset r^2/(4 beta)) the law builds on.
   {
     const auto c = ep_params(1e20);

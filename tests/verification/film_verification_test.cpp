@@ -1,4 +1,4 @@
-// Verification of the film solver (egm/film.hpp; PHYSICS.md §4, §7, §8) on
+// Verification of the film solver (egm/film.hpp; docs/model.md §4, §7, §8) on
 // canonical lubrication problems with closed-form solutions, a refinement
 // study, and consistency checks between solvers and models.
 //
@@ -132,7 +132,7 @@ TEST(FilmVerificationSlider, LoadFrictionAndPressureMatchClosedForm) {
     EXPECT_NEAR(r.load / W, 1.0, kRelTol) << "K=" << K;
     EXPECT_NEAR(r.friction / F, 1.0, kRelTol) << "K=" << K;
     EXPECT_LT(r.p_err_max / p_peak, kRelTol) << "K=" << K;
-    // Shear power of the moving surface against the closed-form friction x U (PHYSICS.md §8).
+    // Shear power of the moving surface against the closed-form friction x U (docs/model.md §8).
     EXPECT_NEAR(r.power / (F * d.U), 1.0, kRelTol) << "K=" << K;
   }
 }
@@ -441,7 +441,7 @@ TEST(FilmVerificationRadialLeakage, CompressibleOilMatchesKirchhoffClosedForm) {
 // ============================================================ 5. Couette torque
 //
 // Annulus r1..r2, uniform h, surface 1 rotating (u_eta = omega r), equal
-// pressures on both edges: p uniform, tau_eta = -mu omega r / h (PHYSICS.md §8,
+// pressures on both edges: p uniform, tau_eta = -mu omega r / h (docs/model.md §8,
 // full film), torque T = -int r tau_eta dA = pi mu omega (r2^4 - r1^4) / (2 h)
 // (Petroff; Hamrock Ch. 8), shear power P = T omega (seed 2.34-2.35).
 TEST(FilmVerificationCouette, AnnulusTorqueAndPower) {
@@ -635,7 +635,7 @@ TEST(FilmVerificationConsistency, LinearSolversAgree) {
   EXPECT_LT(d_cg, kRelTol);
 }
 
-// PHYSICS.md §4: as sigma -> 0 the average-flow equation is the full-film one.
+// docs/model.md §4: as sigma -> 0 the average-flow equation is the full-film one.
 TEST(FilmVerificationConsistency, AverageFlowTendsToFullFilm) {
   Pad pad = make_pad(egm::Fluid::constant(850, 0.05));
   double h_min = 1e9;
@@ -681,7 +681,7 @@ TEST(FilmVerificationConsistency, AverageFlowTendsToFullFilm) {
   EXPECT_EQ(max_abs_diff(off.p_pa, full.p_pa), 0.0);
 }
 
-// Discrete mass balance (PHYSICS.md §7: Q_net = sum Q_patch + d(mass)/dt):
+// Discrete mass balance (docs/model.md §7: Q_net = sum Q_patch + d(mass)/dt):
 // the net error against the total of |patch flows|.
 TEST(FilmVerificationConsistency, MassBalanceCompressibleCouetteSqueeze) {
   const Pad pad = make_pad(iso_vg46());
@@ -699,7 +699,7 @@ TEST(FilmVerificationConsistency, MassBalanceCompressibleCouetteSqueeze) {
   EXPECT_LT(s.summary.residual, kRelTol);  // largest cell imbalance / mass-flow scale
 }
 
-// Failures are statuses in the summary, never exceptions (CONVENTIONS.md).
+// Failures are statuses in the summary, never exceptions (a status, as Ceres' Solver::Summary).
 TEST(FilmVerificationConsistency, FailuresAreStatuses) {
   {
     const Pad pad = make_pad(iso_vg46());

@@ -92,7 +92,7 @@ TEST(FixedGap, CouetteTorqueScalesAsOneOverH) {
   EXPECT_LT(std::abs(r2.drain_leakage_m3_per_s), 1e-15);
 }
 
-// The average-flow model tends to the smooth one as h/sigma grows (PHYSICS.md
+// The average-flow model tends to the smooth one as h/sigma grows (docs/model.md
 // §4). At a uniform gap only the pressure flow crosses the drain (the Couette
 // and shear flows run around the gear and are divergence-free there), so the
 // drain leakage of the mixed model is phi_x(H) times the smooth model's,
@@ -189,7 +189,7 @@ TEST(FixedGap, PowerBalanceEqualsViscousDissipation) {
 }
 
 // The mixed model reduces to the smooth full-film one at large H = h/sigma
-// (PHYSICS.md §4, issue 5): with equal roughness on both surfaces (no shear
+// (docs/model.md §4, issue 5): with equal roughness on both surfaces (no shear
 // flow factor) and H > 6 everywhere, the pressure field -- hence the film
 // force -- is within 0.1 % of the full film, the leakage scales by exactly the
 // Patir-Cheng phi_x(H) (1 - 0.9 exp(-0.56 H): 3 % at H = 6, the fit's own

@@ -1,4 +1,4 @@
-// Patir-Cheng flow / shear factors and gap compliance (PHYSICS.md §4).
+// Patir-Cheng flow / shear factors and gap compliance (docs/model.md §4).
 #include "egm/flow_factors.hpp"
 
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@ namespace {
 namespace flow = egm::flow;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// PHYSICS.md §4 check-value table (4 decimals).
+// docs/model.md §4 check-value table (4 decimals).
 struct CheckRow {
   double H, phi_x, Phi_s, phi_f, phi_fp, Phi_fs;
 };
@@ -36,7 +36,7 @@ TEST(FlowFactors, CheckTableExceptPhiF) {
 }
 
 // The table's phi_f at H = 1, 2 was computed with eps* = 1/300; with the
-// eps* = 0.0033 we use, the formula of PHYSICS.md §4 gives 1.6392 and 1.7472
+// eps* = 0.0033 we use, the formula of docs/model.md §4 gives 1.6392 and 1.7472
 // (hand evaluation of that formula). At H = 3 the ln term is multiplied by
 // (1 - z^2)^3 = 0 and H = 5 is on the other branch, so eps* does not matter.
 TEST(FlowFactors, CheckTablePhiF) {
@@ -163,7 +163,7 @@ TEST(GapCompliance, PhiCIsDerivativeOfHT) {
 }
 
 // Seed B.5-B.6 (Wu & Zheng 1989 fit): phi_c = exp(-0.6912 + 0.782 H
-// - 0.304 H^2 + 0.0401 H^3) for H < 3; PHYSICS.md §4 says the erf form
+// - 0.304 H^2 + 0.0401 H^3) for H < 3; docs/model.md §4 says the erf form
 // matches it within ~0.5 %.
 TEST(GapCompliance, MatchesWuZhengFit) {
   constexpr double kRelTol = 5e-3;  // of the Wu-Zheng value

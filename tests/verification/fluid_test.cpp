@@ -1,4 +1,4 @@
-// Fluid property models (PHYSICS.md §3).
+// Fluid property models (docs/model.md §3).
 #include "egm/fluid.hpp"
 
 #include <gtest/gtest.h>
@@ -70,7 +70,7 @@ TEST(IsoVG46, SeedValuesAt50C) {
   EXPECT_NEAR(oil.density_kg_per_m3(1.0 * kBar, 50.0 + kC), 851.0, kRelTol * 851.0);
 }
 
-// PHYSICS.md §3: Barus exp(2.475e-8 p_g) on kinematic viscosity; density
+// docs/model.md §3: Barus exp(2.475e-8 p_g) on kinematic viscosity; density
 // factor (1 + 0.6e-9 p/(1 + 1.17e-9 p)). Checked at 200 bar gauge.
 TEST(IsoVG46, PressureLawsMatchPurdueSet) {
   constexpr double kRelTol = 1e-12;  // of the closed-form factor (pure arithmetic)
@@ -85,17 +85,17 @@ TEST(IsoVG46, PressureLawsMatchPurdueSet) {
 
 // ---------------------------------------------------------------- water
 
-// IAPWS-95 / IAPWS 2008 viscosity values quoted in PHYSICS.md §3.
+// IAPWS-95 / IAPWS 2008 viscosity values quoted in docs/model.md §3.
 TEST(Water, IapwsValues) {
   constexpr double kRhoRelTol = 1e-3;  // of the IAPWS density (brief asks 0.1 %)
-  constexpr double kMuRelTol = 1e-2;   // of the IAPWS viscosity (PHYSICS.md: 1 %)
+  constexpr double kMuRelTol = 1e-2;   // of the IAPWS viscosity (docs/model.md: 1 %)
   const Fluid w = make(FluidKind::Water);
   EXPECT_NEAR(w.density_kg_per_m3(1.0 * kBar, 30.0 + kC), 995.65, kRhoRelTol * 995.65);
   EXPECT_NEAR(w.density_kg_per_m3(1.0 * kBar, 50.0 + kC), 988.04, kRhoRelTol * 988.04);
   EXPECT_NEAR(w.density_kg_per_m3(200.0 * kBar, 30.0 + kC), 1004.34, kRhoRelTol * 1004.34);
   EXPECT_NEAR(w.viscosity_pa_s(1.0 * kBar, 30.0 + kC), 797.2e-6, kMuRelTol * 797.2e-6);
   EXPECT_NEAR(w.viscosity_pa_s(1.0 * kBar, 50.0 + kC), 546.5e-6, kMuRelTol * 546.5e-6);
-  // Viscosity at 30 C, 200 bar: ~ unchanged from 1 bar (PHYSICS.md §3).
+  // Viscosity at 30 C, 200 bar: ~ unchanged from 1 bar (docs/model.md §3).
   EXPECT_NEAR(w.viscosity_pa_s(200.0 * kBar, 30.0 + kC), 797.2e-6, kMuRelTol * 797.2e-6);
 }
 
@@ -110,7 +110,7 @@ TEST(Water, CompressibilityAt25C) {
 // ---------------------------------------------------------------- Jet A
 
 // ASTM D1655 / DEF STAN 91-091: density 775-840 kg/m^3 at 15 C; viscosity
-// <= 8.0 mm^2/s at -20 C (typical ~4); ~1.1-1.3 mm^2/s near 40 C (PHYSICS.md §3).
+// <= 8.0 mm^2/s at -20 C (typical ~4); ~1.1-1.3 mm^2/s near 40 C (docs/model.md §3).
 TEST(JetA, WithinSpecificationRanges) {
   const Fluid jet = make(FluidKind::JetA);
   const double rho15 = jet.density_kg_per_m3(kAtm, 15.0 + kC);

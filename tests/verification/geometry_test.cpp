@@ -21,7 +21,7 @@ Design load(const char* c) { return load_design(kDesigns + c + ".toml"); }
 // Theoretical displacement from the geometry, V = 2 pi b (R^2 - (d/2)^2 - p_b^2/12)
 // (Ivantysyn & Ivantysynova), against each design's stated value (seed Table 1.1).
 // Our face widths and profile shifts were chosen to match the stated values
-// (REFERENCE_CASES.md); each tolerance is ~2.5x what that choice leaves
+// (docs/reference_cases.md); each tolerance is ~2.5x what that choice leaves
 // (measured -1.8e-4, -1.6e-3, -1.0e-3, -9.5e-4 of the stated displacement).
 TEST(Geometry, DisplacementMatchesStated) {
   const std::pair<const char*, double> cases[] = {{"case1a", 5e-4}, {"case1b", 4e-3}, {"case2", 2.5e-3}, {"case3", 2.5e-3}};
@@ -275,7 +275,7 @@ TEST(GapGrid, PatchesCloseTheBoundary) {
   }
 }
 
-// Boundary pressures (PHYSICS.md §6): LP over the suction arc, HP over the
+// Boundary pressures (docs/model.md §6): LP over the suction arc, HP over the
 // delivery arc, the ramp between, grooves at their pressures.
 TEST(GapGrid, ToothSpacePressureRamp) {
   const Design d = load("case1b");
@@ -301,7 +301,7 @@ TEST(GapGrid, ToothSpacePressureRamp) {
   EXPECT_DOUBLE_EQ(tooth_space_pressure(d, pair, 0, 0.0, 0, 2, op), op.inlet_pressure_pa);
 }
 
-// Surface shaping (PHYSICS.md §1): land over the trailing fraction, then a
+// Surface shaping (docs/model.md §1): land over the trailing fraction, then a
 // linear recess to the wedge depth at the leading edge (in the direction of rotation).
 TEST(Geometry, StepWedgeProfile) {
   Design d = load("case1b");

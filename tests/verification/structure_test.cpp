@@ -1,4 +1,4 @@
-// Structure (PHYSICS.md §9): the 3D finite-element model behind the
+// Structure (docs/model.md §9): the 3D finite-element model behind the
 // influence matrices, verified against closed-form elasticity, and the
 // influence matrices themselves (reciprocity, supports, materials, panels,
 // cache). Meshes are coarse here; the default-resolution Case 1B build is in

@@ -1,4 +1,4 @@
-// Film energy equation (egm/thermal.hpp, PHYSICS.md §10): Couette films with
+// Film energy equation (egm/thermal.hpp, docs/model.md §10): Couette films with
 // viscous heating against their closed forms, the exact discrete energy
 // balance of a whole gap, and the temperature-dependent film (per-cell
 // viscosity and density through the conductance factor).
@@ -310,7 +310,7 @@ TEST(ThermalEvaluate, LowSpeedCase1BStaysAboveItsInletTemperature) {
     }
 }
 
-// Thermal deformation (PHYSICS.md §10, seed 2.19) in the full evaluation:
+// Thermal deformation (docs/model.md §10, seed 2.19) in the full evaluation:
 // the FE thermal influence matrices (coarse mesh) driven by the solids' face
 // temperature rises of the lumped law, bushing and gears, elastically rigid.
 // Compared with: the energy balance (1 %); the lumped law's own bound -- heat

@@ -1,5 +1,5 @@
 #pragma once
-// The design variables an optimization study varies (PHYSICS.md §14) and how a
+// The design variables an optimization study varies (docs/model.md §14) and how a
 // vector of their values becomes a Design: a base design with some of its
 // values changed. Variables are known by name; each has a unit and bounds.
 // Algorithms work in normalised coordinates u in [0, 1]^n (u = 0 at the lower

@@ -2,7 +2,7 @@
 // What an optimization algorithm sees: a Problem maps normalised design
 // vectors u in [0, 1]^n to objectives (minimised) and constraints (feasible
 // when g <= 0), batch-wise so that the evaluations run in parallel. The
-// wrapper checks sizes in and out (CONVENTIONS.md: pagmo's problem interface).
+// wrapper checks sizes in and out (as pagmo's problem interface).
 //
 // StudyProblem is the real one: each u is a design (DesignSpace) evaluated at
 // every operating condition of the study through an Evaluator (parallel, cached
@@ -61,7 +61,7 @@ struct EvalRecord {
 };
 
 // Metric names a study's objectives and constraints may use (the Metrics of
-// egm::evaluate, PHYSICS.md §13, in the units their names say).
+// egm::evaluate, docs/model.md §13, in the units their names say).
 const std::vector<std::string>& metric_names();
 
 // x (physical units) at condition c -> record. Must be thread-safe.

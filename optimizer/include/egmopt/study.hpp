@@ -25,7 +25,7 @@ struct StudyModel {
   int steps_per_period = 16;
   int max_periods = 10;
   bool accept_not_periodic = false;   // use metrics of an evaluation that did not reach the periodic state
-  bool thermal = false;               // thermal coupling (PHYSICS.md §10)
+  bool thermal = false;               // thermal coupling (docs/model.md §10)
   std::string key() const;            // everything that changes a result, for the evaluation cache
 };
 

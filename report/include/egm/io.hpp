@@ -1,6 +1,6 @@
 #pragma once
 // Output files: VTK for ParaView, PNG pictures, CSV. Only io code and the CLI
-// write files (ARCHITECTURE.md, Boundaries).
+// write files (docs/architecture.md).
 #include <string>
 #include <vector>
 

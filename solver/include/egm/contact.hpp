@@ -1,5 +1,5 @@
 #pragma once
-// Asperity contact laws (PHYSICS.md §8, seed §3.1.2-3.1.5) behind one
+// Asperity contact laws (docs/model.md §8, seed §3.1.2-3.1.5) behind one
 // interface: nominal contact pressure and real-area fraction as functions of
 // the nominal gap h for Gaussian rough surfaces of composite RMS sigma.
 // The seed's Lee & Ren regression is not printed in it; we provide

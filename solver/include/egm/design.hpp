@@ -52,7 +52,7 @@ struct MaterialRegion {
   double thickness_m = 0;               // for a layered face; 0 = whole body
 };
 
-// Back side of the bushing (PHYSICS.md §1, seed 2.20-2.22).
+// Back side of the bushing (docs/model.md §1, seed 2.20-2.22).
 struct Balance {
   double hp_area_m2 = 0;                // A, design variable
   Vec2 hp_point_m;                      // (X_bal, Y); Y is a design variable
@@ -63,7 +63,7 @@ struct Balance {
   double lp_pressure_fraction = 0;
 };
 
-// Casing friction of a bearing block (PHYSICS.md §11, seed §3.4, Eqs.
+// Casing friction of a bearing block (docs/model.md §11, seed §3.4, Eqs.
 // 3.41-3.42; the law in egm/friction.hpp). Design file: [bushing.friction].
 struct FrictionSpec {
   double coefficient = 0;               // mu_f, [0, 1]
@@ -84,21 +84,21 @@ struct BushingSpec {
   Polygon outline_m;                    // face outline, bushing frame
   double thickness_m = 0;
   std::vector<MaterialRegion> materials;  // first is the body
-  std::string constraint = "lp_side";   // structural support (PHYSICS.md §9)
+  std::string constraint = "lp_side";   // structural support (docs/model.md §9)
   double roughness_rq_m = 0;            // sigma2
   std::vector<Groove> grooves;
   Balance balance;
   std::optional<FrictionSpec> friction;  // bearing blocks only; absent = no casing friction
 };
 
-// Gear-face shaping (PHYSICS.md §1, seed Ch. 6).
+// Gear-face shaping (docs/model.md §1, seed Ch. 6).
 struct Shaping {
   double step_fraction = 0;             // land fraction of the tooth's angular width, [0, 1)
   double wedge_depth_m = 0;             // recess depth at the leading edge
   bool on_drive = true, on_driven = true;
 };
 
-// Tooth-space pressure model (PHYSICS.md §6). Angles are the space's travel
+// Tooth-space pressure model (docs/model.md §6). Angles are the space's travel
 // angle about its own gear centre, measured from the line of centres on the
 // suction side in the direction of rotation (0 = just out of mesh, 2 pi = back in).
 struct ToothSpacePressureModel {
@@ -119,7 +119,7 @@ struct ContactTable {
   std::vector<double> h_over_sigma, p_over_estar, area_fraction;
 };
 
-// Asperity contact between gear and bushing faces (PHYSICS.md §8).
+// Asperity contact between gear and bushing faces (docs/model.md §8).
 struct ContactSpec {
   std::string model = "greenwood_tripp";  // "greenwood_tripp" | "elastic_plastic" | "table"
   double eta_beta_sigma = 0.04;           // asperity density x radius x sigma
@@ -134,7 +134,7 @@ struct Design {
   std::string source_path;              // file it was read from
   int interfaces = 2;                   // identical lateral interfaces in the machine
   // [machine] balance: "symmetric" (default: `interfaces` identical floating
-  // bushings, each balanced on its own) or "asymmetric" (PHYSICS.md §11, Case
+  // bushings, each balanced on its own) or "asymmetric" (docs/model.md §11, Case
   // 2, seed Ch. 7): the bushing of this file floats on one side (gap A), a
   // solid bearing pressed on its cover on the other (gap B: flat, parallel to
   // the gear faces, the mirror image of the bushing's face with its grooves,

@@ -1,5 +1,5 @@
 #pragma once
-// Elastic deformation in the gap (PHYSICS.md §2, §9): the bushing's and the
+// Elastic deformation in the gap (docs/model.md §2, §9): the bushing's and the
 // gears' normal displacements from the pressures on their faces (and the
 // balance pressures on the bushing's back) through the FE influence matrices
 // (egm/structure.hpp), evaluated on each gear's gap-grid cells. Positive
@@ -39,7 +39,7 @@ class DeformationModel {
   std::string report() const;
   const BushingInfluence& bushing() const { return bushing_; }
   const GearInfluence& gear() const { return gear_; }
-  // The solid bearing of an asymmetric machine (PHYSICS.md §11): the
+  // The solid bearing of an asymmetric machine (docs/model.md §11): the
   // bushing's body (outline, bores, layers, materials) pressed on its cover,
   // i.e. its whole back face held in z (constraint "back_face"), with no
   // balance areas on its back. Null for a symmetric machine.

@@ -1,15 +1,15 @@
 #pragma once
-// The whole public contract of the solver (ARCHITECTURE.md): one design x one
+// The whole public contract of the solver (docs/architecture.md): one design x one
 // operating condition -> the converged, periodic behaviour of the lateral gap.
 //
 // At each shaft angle the bushing's three rigid degrees of freedom (h0, h1, h2
-// at T0, T1, T2) obey force and moment equilibrium (PHYSICS.md §11): film
+// at T0, T1, T2) obey force and moment equilibrium (docs/model.md §11): film
 // pressure + tooth spaces and grooves under the face + asperity contact
 // against the balance areas. Squeeze velocities follow from it; the motion is
 // marched over the shaft angle by backward Euler (implicit: the film's
 // squeeze damping and the contact stiffness make it stiff at small gaps) and
 // the periodic steady state (one tooth pitch) is found by a Newton/Broyden
-// iteration on the period map (PHYSICS.md §12). Metrics are averaged over the
+// iteration on the period map (docs/model.md §12). Metrics are averaged over the
 // last period (§13).
 //
 // Asymmetric machines (Design::balance, Case 2, seed Ch. 7): the state is
@@ -131,7 +131,7 @@ struct ModelOptions {
   // (egm/zoom.hpp): the face grid misses the flow of the lands narrower than
   // a cell there. Off: the face grid's value.
   ZoomOptions zoom;
-  // Thermal coupling (egm/thermal.hpp, PHYSICS.md §10): each step of the
+  // Thermal coupling (egm/thermal.hpp, docs/model.md §10): each step of the
   // period has its own film temperature field (on that step's grid), used by
   // the film solve (viscosity, density per cell). It is updated from the
   // energy equation once per march period, from that period's films (the seed:
@@ -167,7 +167,7 @@ struct StepRecord {
   double phi_deg = 0;
   double h_m[3] = {0, 0, 0};            // h0, h1, h2
   double dh_m_per_s[3] = {0, 0, 0};
-  // The loads on the bushing (PHYSICS.md §11) of the step's evaluation
+  // The loads on the bushing (docs/model.md §11) of the step's evaluation
   // (with verify_step_equilibrium: of the verifying one, at the final state):
   // pushing it away, the film, the asperity contact and the face outside the
   // film (tooth spaces, grooves); pushing it back, the balance areas and the

@@ -1,5 +1,5 @@
 #pragma once
-// Average-flow Reynolds equation (PHYSICS.md §4, seed 3.6/3.9 corrected),
+// Average-flow Reynolds equation (docs/model.md §4, seed 3.6/3.9 corrected),
 // compressible, conservative finite volumes on a StructuredGrid:
 //
 //   div( phi_x rho h^3/(12 mu) grad p ) = div( rho (U/2) (h_T + sigma phi_s) ) + d(rho h_T)/dt
@@ -20,7 +20,7 @@ namespace egm {
 
 enum class LinearSolverKind { Cholmod, Umfpack, ConjugateGradient };
 
-// Cavitation treatment (PHYSICS.md §5, seed §3.2):
+// Cavitation treatment (docs/model.md §5, seed §3.2):
 //  None: the plain Reynolds equation; pressures may fall below p_cav.
 //  SwiftStieber: cells whose pressure falls below p_cav are clamped at p_cav
 //    (the Reynolds condition, not mass conserving; the seed's old model).
@@ -53,7 +53,7 @@ struct FilmOptions {
   double picard_tolerance = 1e-9;       // max |dp| / pressure scale between iterations
   double cg_relative_tolerance = 1e-12; // of ||b|| for the iterative solver
   int cg_max_iterations = 20000;
-  double h_floor_sigma_fraction = 0.01; // h >= this * sigma inside the solver (PHYSICS.md §2)
+  double h_floor_sigma_fraction = 0.01; // h >= this * sigma inside the solver (docs/model.md §2)
   double h_floor_m = 1e-9;              // and >= this (m)
 
   bool IsValid(std::string* error) const;
@@ -177,7 +177,7 @@ FilmSolution solve_film(const FilmProblem& problem, const FilmOptions& options =
                         const std::vector<std::vector<double>>* squeeze_modes = nullptr,
                         const std::vector<std::vector<double>>* gap_modes = nullptr);
 
-// Mean shear stress on the moving surface (PHYSICS.md §8, seed 3.27-3.28):
+// Mean shear stress on the moving surface (docs/model.md §8, seed 3.27-3.28):
 // tau = -(h/2) phi_fp grad p - mu (phi_f - phi_fs) U / h, per film cell (Pa).
 struct ShearField {
   std::vector<double> tau_xi_pa, tau_eta_pa;

@@ -2,7 +2,7 @@
 // Fixed-gap evaluation of a design (seed §4.2): the bushing held at given
 // (h0, h1, h2) at one shaft angle; both gears' films solved; leakage per
 // patch, drain leakage, torque, power losses, film force and its point, net
-// flow error (PHYSICS.md §7-§8).
+// flow error (docs/model.md §7-§8).
 #include <array>
 #include <memory>
 #include <string>
@@ -27,7 +27,7 @@ struct FixedGapOptions {
   // Elastic deformation (EHD coupling) through this model's influence
   // matrices; null = rigid surfaces.
   std::shared_ptr<const DeformationModel> deformation;
-  // Gap B of an asymmetric machine (Design::asymmetric(), PHYSICS.md §11)
+  // Gap B of an asymmetric machine (Design::asymmetric(), docs/model.md §11)
   // instead of gap A: the films between the gears' B faces and the solid
   // bearing (the mirror of the block's face, as in the full evaluation), at a
   // uniform rigid gap h_B (the state's h0 = h1 = h2) plus the gears' shaping;
@@ -63,7 +63,7 @@ struct GearGapResult {
   ShearField shear;
   std::vector<PatchFlow> patches;       // one per gap patch
   double drain_leakage_m3_per_s = 0;    // into the bore
-  double leakage_power_w = 0;           // -sum p Q over patches (PHYSICS.md §7), the zones refined (zoom)
+  double leakage_power_w = 0;           // -sum p Q over patches (docs/model.md §7), the zones refined (zoom)
   double face_grid_leakage_power_w = 0; // the same on the face grid alone
   ZoomResult zoom;                      // the mesh zones' local refinement (not run: zoom.ok false)
   double shear_power_w = 0;

@@ -1,6 +1,6 @@
 #pragma once
 // Average-flow (Patir-Cheng) flow and shear factors for isotropic Gaussian
-// surfaces (gamma = 1), and the gap compliance h_T (PHYSICS.md §4).
+// surfaces (gamma = 1), and the gap compliance h_T (docs/model.md §4).
 // H = h / sigma, sigma the composite RMS roughness. Below H = 0.5 the fits are
 // invalid: they are held at their H = 0.5 values. For sigma == 0 (smooth) use
 // the H -> infinity limits, which these functions return for H = +inf.
@@ -13,7 +13,7 @@ double phi_x(double H);    // pressure flow factor, 1 - 0.90 exp(-0.56 H)
 double Phi_s(double H);    // shear flow factor (before the roughness-ratio sign factor)
 double phi_f(double H);    // shear stress factor (Couette)
 // phi_f with an explicit cut-off eps* of the ln((z+1)/eps*) term (H <= 3 branch).
-// phi_f(H) uses kPhiFEpsStar; some codes use 1/300 (PHYSICS.md §4).
+// phi_f(H) uses kPhiFEpsStar; some codes use 1/300 (docs/model.md §4).
 inline constexpr double kPhiFEpsStar = 0.0033;
 double phi_f(double H, double eps_star);
 double phi_fp(double H);   // shear stress factor (Poiseuille), 1 - 1.40 exp(-0.66 H)

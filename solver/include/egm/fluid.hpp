@@ -1,5 +1,5 @@
 #pragma once
-// Fluid property models (PHYSICS.md §3). All pressures are ABSOLUTE in Pa,
+// Fluid property models (docs/model.md §3). All pressures are ABSOLUTE in Pa,
 // temperatures in K; the laws use the gauge pressure p - kAtmosphere_Pa.
 #include <limits>
 #include <optional>

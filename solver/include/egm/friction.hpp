@@ -1,5 +1,5 @@
 #pragma once
-// Stribeck friction of a bearing block on its casing (PHYSICS.md §11; seed
+// Stribeck friction of a bearing block on its casing (docs/model.md §11; seed
 // §3.4, Eqs. 3.41-3.42, Table 3.2, after ref. [99]):
 //
 //   F(v) = sqrt(2e) (F_brk - F_C) exp(-(v/v_St)^2) (v/v_St)   Stribeck hump

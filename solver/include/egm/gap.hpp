@@ -2,7 +2,7 @@
 // The lateral gap of one gear at one shaft angle: a structured polar grid in
 // the gear frame (r_s < r < R, full circle, periodic), each cell film or a
 // Dirichlet patch (tooth space, relief groove, uncovered); the boundary
-// pressures of the patches (PHYSICS.md §6); the film thickness (§2).
+// pressures of the patches (docs/model.md §6); the film thickness (§2).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -122,7 +122,7 @@ struct BoundaryPressures {
   std::vector<double> tip_face_pa;     // per theta column; NaN where the outer cell is not film
 };
 
-// Pressure of tooth space k of gear g (PHYSICS.md §6): ramp model or table.
+// Pressure of tooth space k of gear g (docs/model.md §6): ramp model or table.
 // groove_mask: bit 1 HP groove, bit 2 LP groove connected (meshing zone).
 double tooth_space_pressure(const Design& d, const GearPair& pair, int gear, double phi_rad, int k,
                             int groove_mask, const OperatingCondition& op);
@@ -133,7 +133,7 @@ BoundaryPressures boundary_pressures(const Design& d, const GearPair& pair, cons
 // k's tip from space k-1's pressure to space k's (space_pa per tooth space).
 double tip_pressure(const GearPair& pair, const std::vector<double>& space_pa, double theta);
 
-// Rigid position of the bushing (PHYSICS.md §0, Eq. 2.14): gaps at T0, T1, T2
+// Rigid position of the bushing (docs/model.md §0, Eq. 2.14): gaps at T0, T1, T2
 // and their rates.
 struct BushingState {
   double h0_m = 0, h1_m = 0, h2_m = 0;
@@ -148,7 +148,7 @@ double rigid_gap(const BushingState& s, double d, double R, Vec2 p);
 double rigid_gap_rate(const BushingState& s, double d, double R, Vec2 p);
 
 // Gear-face shaping depth (m, recess > 0) at gear-frame angle theta of gear g,
-// and its derivative d/dtheta (m/rad). PHYSICS.md §1: per pitch sector
+// and its derivative d/dtheta (m/rad). docs/model.md §1: per pitch sector
 // [theta_k - pi/z, theta_k + pi/z], a land over the trailing fraction `step`,
 // then a linear recess to wedge_depth at the leading edge.
 double shaping_depth(const Design& d, const GearPair& pair, int gear, double theta);

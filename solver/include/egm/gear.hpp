@@ -1,8 +1,8 @@
 #pragma once
-// Involute spur gear pair with profile shift (PHYSICS.md §1, seed §2.1.4).
+// Involute spur gear pair with profile shift (docs/model.md §1, seed §2.1.4).
 // Gear frame: origin at the gear centre; tooth k is centred at angle 2 pi k / z,
 // tooth space k between teeth k and k+1, centred at (2k+1) pi / z.
-// Bushing frame (PHYSICS.md §0): drive gear centre at (0,0), driven at (d,0).
+// Bushing frame (docs/model.md §0): drive gear centre at (0,0), driven at (d,0).
 #include <vector>
 
 #include "egm/design.hpp"
@@ -59,7 +59,7 @@ class GearPair {
   double angular_velocity(int g, double omega) const { return (g == 0 ? s_ : -s_) * omega; }
   Vec2 to_bushing(int g, double phi, Vec2 p_gear) const;
   Vec2 to_gear(int g, double phi, Vec2 p_bushing) const;
-  // Travel angle of a point at gear-frame angle theta (PHYSICS.md §6,
+  // Travel angle of a point at gear-frame angle theta (docs/model.md §6,
   // ToothSpacePressureModel): 0 on the line of centres, suction side, growing
   // in the direction of rotation.
   double travel_angle(int g, double phi, double theta_gear) const;

@@ -1,6 +1,6 @@
 #pragma once
 // Elastic deformation of the bushing and the gears normal to the gap through
-// influence matrices (PHYSICS.md §9, seed §2.2.5, §3.3), built once per
+// influence matrices (docs/model.md §9, seed §2.2.5, §3.3), built once per
 // geometry/material/constraint by a linear-elastic 3D finite-element model
 // and cached on disk.
 //
@@ -16,7 +16,7 @@
 // true boundary, extruded through the thickness (bushing: `layers`, plus the
 // face layer's own; gear: half the face width). 8-node hexahedra with
 // Wilson-Taylor incompatible modes (the plain trilinear brick locks in
-// bending), isotropic per layer. Supports (PHYSICS.md §9): bushing
+// bending), isotropic per layer. Supports (docs/model.md §9): bushing
 // "lp_side": back face (z = t) held in z on the LP half y >= 0 (y <= 0 for a
 // clockwise drive gear); "back_face": the whole back face held in z; gear:
 // mid-face plane held in z (symmetry). Plus the minimal in-plane constraints

@@ -1,5 +1,5 @@
 #pragma once
-// Film energy equation (PHYSICS.md §10, seed 2.17-2.18, 3.24-3.26): steady,
+// Film energy equation (docs/model.md §10, seed 2.17-2.18, 3.24-3.26): steady,
 // gap-averaged temperature T(c) of each film cell on the film's own grid,
 //
 //   c_p div(m T) - T c_p div(m) - div(k h grad T) = psi_v + psi_c - q_bushing - q_gear     (per unit area)
@@ -9,7 +9,7 @@
 // balance closes exactly), upwind convection (first order, monotone),
 // in-plane conduction between film cells (central), sources
 //   psi_v = mu (phi_f - phi_fs) |U|^2 / h     (Couette shear dissipation, the
-//           Couette part of the shear power of film_shear, PHYSICS.md §8)
+//           Couette part of the shear power of film_shear, docs/model.md §8)
 //         + Q_p . (-grad p)                   (pressure-flow dissipation, from the
 //           discrete face flows: FilmSolution::poiseuille_dissipation_w)
 //   psi_c = mu_f p_c |U|                      (asperity friction heat, seed 3.26)
@@ -64,7 +64,7 @@ struct ThermalOptions {
 struct ThermalProblem {
   const FilmProblem* film = nullptr;
   const FilmSolution* solution = nullptr;
-  // Couette-dissipation flow factors (PHYSICS.md §8): as the film options say.
+  // Couette-dissipation flow factors (docs/model.md §8): as the film options say.
   bool flow_factors = true;
   double h_floor_m = 1e-9, h_floor_sigma_fraction = 0.01;   // as FilmOptions
   std::vector<double> contact_heat_w_per_m2;  // per cell, optional (empty = none)

@@ -4,7 +4,7 @@
 // grooves' edges). There a land between a tooth space and a groove narrows to
 // a wedge whose apex part is narrower than a cell of the face grid and holds
 // no film cell, yet passes the most flow per unit length (q ~ h^3 dp / w);
-// the leakage power (the net of the boundaries' p Q, PHYSICS.md §7) misses
+// the leakage power (the net of the boundaries' p Q, docs/model.md §7) misses
 // it at the default grid (README, "Accuracy").
 //
 // A zone is a box of face-grid cells around those places. It is solved again

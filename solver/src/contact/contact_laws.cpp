@@ -1,4 +1,4 @@
-// Asperity contact laws (PHYSICS.md §8; seed §3.1.4-3.1.6, Eqs. 3.10-3.26).
+// Asperity contact laws (docs/model.md §8; seed §3.1.4-3.1.6, Eqs. 3.10-3.26).
 //
 // Greenwood & Tripp, "The contact of two nominally flat rough surfaces",
 // Proc. IMechE 185 (1970) 625-633:
@@ -195,7 +195,7 @@ void check_asperities(const ContactParams& p) {
 }
 
 // ---------------------------------------------------------------------------
-// Greenwood-Tripp (elastic), PHYSICS.md §8.
+// Greenwood-Tripp (elastic), docs/model.md §8.
 class GreenwoodTrippLaw : public ContactLaw {
  public:
   explicit GreenwoodTrippLaw(const ContactParams& p)
@@ -231,7 +231,7 @@ class GreenwoodTrippLaw : public ContactLaw {
 //   a_r/a_nom = 4 pi eta^2 beta sigma int_0^inf A(sigma t) Q(H + t) dt,
 // Q the upper normal tail. With Hertz, P = (4/3) E* R^1/2 w^3/2 and
 // A = pi R w, this is exactly K' E* F_5/2(H) and pi^2 (eta beta sigma)^2 F_2(H)
-// (the constants of PHYSICS.md §8), so in normalised form
+// (the constants of docs/model.md §8), so in normalised form
 //   p_c = K' E* (5/2) int_0^inf q_P(t) Q(H+t) dt,   q_P = P / ((4/3) E* R^1/2 sigma^3/2),
 //   a_r = pi^2 (eta beta sigma)^2 2 int_0^inf q_A(t) Q(H+t) dt,   q_A = A / (pi R sigma),
 // with q_P = t^3/2, q_A = t for Hertz.

@@ -615,7 +615,7 @@ Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::stri
   const double ratio = o.flow_factors ? flow::roughness_ratio(pr.sigma1_m, pr.sigma2_m) : 0.0;
   const double floor = std::max(o.h_floor_m, o.h_floor_sigma_fraction * sigma);
   D.coef.resize(n);
-  // Below H = 0.5 the Patir-Cheng fits are not valid (PHYSICS.md §4). Our
+  // Below H = 0.5 the Patir-Cheng fits are not valid (docs/model.md §4). Our
   // continuation: the pressure-flow coefficient phi_x h^3/12 is held at its
   // H = 0.5 value (the factor alone held would let h^3 close the film while
   // the Couette transport h_T stays finite, and the film would need unbounded

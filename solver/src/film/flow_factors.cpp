@@ -1,5 +1,5 @@
 // Patir-Cheng flow and shear factors for isotropic Gaussian surfaces and the
-// gap compliance h_T (PHYSICS.md §4; seed Appendix B corrected; Patir & Cheng
+// gap compliance h_T (docs/model.md §4; seed Appendix B corrected; Patir & Cheng
 // 1978 ASME J. Lubr. Technol. 100:12-17, 1979 101:220-229; Wu & Zheng 1989).
 #include "egm/flow_factors.hpp"
 

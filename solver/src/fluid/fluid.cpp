@@ -1,4 +1,4 @@
-// Fluid property models (PHYSICS.md §3).
+// Fluid property models (docs/model.md §3).
 //
 // Every law takes the ABSOLUTE pressure p (Pa) and temperature T (K) and works
 // with the gauge pressure p_g = p - 1 atm, clipped at p_g >= -1 atm (absolute
@@ -15,7 +15,7 @@ namespace egm {
 namespace {
 
 // ---------------------------------------------------------------------------
-// ISO VG46 mineral oil: Purdue group parameter set (PHYSICS.md §3).
+// ISO VG46 mineral oil: Purdue group parameter set (docs/model.md §3).
 //   nu   = 10^(10^(A - B log10 T_K)) cSt            (Walther form as published,
 //          without the usual +0.7 offset: the constants were fitted to this form)
 //   mu   = rho nu exp(alpha p_g)                     (Barus)
@@ -32,7 +32,7 @@ constexpr double kOilRhoB_per_Pa = 1.17e-9;
 
 // ---------------------------------------------------------------------------
 // Water.
-// Viscosity (PHYSICS.md §3, Vogel form): mu = A 10^(B / (T_K - C)), no
+// Viscosity (docs/model.md §3, Vogel form): mu = A 10^(B / (T_K - C)), no
 // pressure dependence (IAPWS: < 0.5 % change up to 200 bar at 30 C).
 // 797.2 uPa s at 30 C (IAPWS 797.2), 544.2 uPa s at 50 C (IAPWS 546.5, -0.4 %).
 constexpr double kWaterMuA_Pa_s = 2.414e-5;
@@ -55,7 +55,7 @@ constexpr double kKellKappaDen = 19.67348e-3;
 constexpr double kWaterKPrime = 6.0;
 
 // ---------------------------------------------------------------------------
-// Jet A / Jet A-1 (chosen values; PHYSICS.md §3 asks they be recorded):
+// Jet A / Jet A-1 (chosen values; docs/model.md §3 asks they be recorded):
 //   rho0(T) = 800 kg/m^3 at 15 C, d rho/dT = -0.7 kg/m^3/K (typical kerosene;
 //             ASTM D1655 range 775-840 kg/m^3 at 15 C).
 //   rho     = rho0(T) (1 + p_g / K), K = 1.3 GPa (tangent modulus K + p_g).
@@ -64,7 +64,7 @@ constexpr double kWaterKPrime = 6.0;
 //             A = 9.771736425, B = 4.137636359. Gives 8.1 at -40 C, 1.77 at
 //             15 C, 0.66 at 100 C (mm^2/s).
 //   Barus alpha = 1.0e-8 1/Pa: an assumed order of magnitude for light
-//             hydrocarbons (no value in PHYSICS.md); +3 % viscosity at 30 bar.
+//             hydrocarbons (no value in docs/model.md); +3 % viscosity at 30 bar.
 constexpr double kJetRho15_kg_per_m3 = 800.0;
 constexpr double kJetT15_K = 288.15;
 constexpr double kJetRhoSlope_kg_per_m3K = -0.7;

@@ -308,7 +308,7 @@ class Marcher {
       }
       for (int f = 0; f < kFaces; ++f) dTg_[f] = Eigen::VectorXd::Zero(o.deformation->gear().face.panels());
     }
-    // casing friction of a bearing block (PHYSICS.md §11, Eqs. 3.41-3.42)
+    // casing friction of a bearing block (docs/model.md §11, Eqs. 3.41-3.42)
     if (d.bushing.type == BushingType::BearingBlock && d.bushing.friction) {
       friction_ = friction_law(*d.bushing.friction, op);
       const Vec2 c = d.bushing.outline_m.centroid();
@@ -768,7 +768,7 @@ class Marcher {
     return fail();
   }
 
-  // Energy equation of both gears' films of an evaluated step (PHYSICS.md
+  // Energy equation of both gears' films of an evaluated step (docs/model.md
   // §10); N = 4: gap B's too (out[2 + g]; the solid bearing is of the
   // bushing's material, so the same walls).
   bool solve_thermal(const StepEval<N>& E, Thermals& out, std::string* msg) {

@@ -63,7 +63,7 @@ DeformationModel::DeformationModel(const Design& d, const StructureOptions& o)
     solid.bushing.constraint = "back_face";
     solid_ = bushing_influence(solid, o);
   }
-  // The balance areas on the back (PHYSICS.md §1: an area and its force
+  // The balance areas on the back (docs/model.md §1: an area and its force
   // point): disks of that area about their points, over the back panels.
   const PanelGrid& B = bushing_.back;
   back_load_pa_per_pa_hp_ = Eigen::VectorXd::Zero(B.panels());

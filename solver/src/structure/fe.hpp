@@ -188,7 +188,7 @@ struct PanelModel {
   Eigen::VectorXd restrict_to_free(const Eigen::VectorXd& full) const;
   int face_node_z_dof(int plane_node) const;  // free id of u_z at (plane node, face), or -1
 };
-// Build the models of PHYSICS.md §9 (throw std::invalid_argument on bad input).
+// Build the models of docs/model.md §9 (throw std::invalid_argument on bad input).
 PanelModel bushing_model(const Design& d, const StructureOptions& o);
 PanelModel gear_model(const Design& d, const StructureOptions& o);
 

@@ -1,4 +1,4 @@
-// Bushing and gear influence matrices (egm/structure.hpp, PHYSICS.md §9):
+// Bushing and gear influence matrices (egm/structure.hpp, docs/model.md §9):
 // the models, the factorize-once / solve-in-blocks driver and the public
 // entry points with their on-disk cache (cache.cpp).
 #include <tbb/task_arena.h>
@@ -263,7 +263,7 @@ PanelModel bushing_model(const Design& d, const StructureOptions& o) {
   grid_lines(b.outline_m, o.element_size_m, o.element_size_m * o.panel_cells, xs, ys);
   pm.mesh = build_extruded_mesh(fp, xs, ys, zs, mat, true);
 
-  // Supports (PHYSICS.md §9): back face (z = t) in z, on the LP side only
+  // Supports (docs/model.md §9): back face (z = t) in z, on the LP side only
   // (y > 0 for a ccw drive gear) or everywhere; in-plane rigid motion removed.
   const ExtrudedMesh& m = pm.mesh;
   pm.prescribed.assign(3 * static_cast<std::size_t>(m.nodes()), std::numeric_limits<double>::quiet_NaN());
