@@ -31,10 +31,6 @@ Material read_material(const TomlReader& t) {
   return m;
 }
 
-ToothSpacePressureModel::Kind tsv_kind(const std::string& s) {
-  return s == "table" ? ToothSpacePressureModel::Kind::Table : ToothSpacePressureModel::Kind::Ramp;
-}
-
 void read_tsv_table(const TomlReader& t, ToothSpacePressureModel& m, const std::string& design_path) {
   const std::string rel = t.string("table_csv", "CSV file of travel_angle_deg,p_norm");
   std::filesystem::path p(rel);
@@ -75,9 +71,7 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
     const TomlReader m = r.table("machine");
     d.name = m.string("name", "machine name");
     d.interfaces = m.integer_or("interfaces", 2, 1, 8, "number of identical lateral interfaces");
-    d.balance = m.choice_or("balance", "symmetric", {"symmetric", "asymmetric"}) == "asymmetric"
-                    ? Design::MachineBalance::Asymmetric
-                    : Design::MachineBalance::Symmetric;
+    d.balance = m.choice_or_of("balance", Design::MachineBalance::Symmetric, Design::kBalances);
     if (d.asymmetric() && d.interfaces != 2)
       m.fail(m.has("interfaces") ? "interfaces" : "balance",
              "an asymmetric machine has exactly 2 lateral interfaces (a floating bushing and a solid bearing); expected "
@@ -108,8 +102,7 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
   {
     const TomlReader b = r.table("bushing");
     BushingSpec& s = d.bushing;
-    s.type = b.choice("type", {"pressure_plate", "bearing_block"}) == "bearing_block"
-                 ? BushingType::BearingBlock : BushingType::PressurePlate;
+    s.type = b.choice_of("type", kBushingTypes);
     const bool has_r = b.has("outline_radius_mm"), has_p = b.has("outline_mm");
     if (has_r == has_p)
       b.fail(has_p ? "outline_radius_mm" : "", "give exactly one of outline_radius_mm (twin circle) or outline_mm (polygon)");
@@ -139,7 +132,7 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
     for (const TomlReader& gr : b.tables("grooves")) {
       Groove g;
       g.name = gr.string_or("name", "groove", "groove name");
-      g.kind = gr.choice("kind", {"hp", "lp"}) == "hp" ? GrooveKind::HP : GrooveKind::LP;
+      g.kind = gr.choice_of("kind", kGrooveKinds);
       for (Vec2 v : gr.points("polygon_mm", "groove outline in mm, bushing frame")) g.polygon_m.pts.push_back(v * kMm);
       if (g.polygon_m.pts.size() < 3) gr.fail("polygon_mm", "expected at least 3 points");
       for (Vec2 v : g.polygon_m.pts)
@@ -191,8 +184,7 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
   }
   {
     const TomlReader f = r.table("fluid");
-    const std::string name = f.choice("name", {"iso_vg46", "water", "jet_a"});
-    d.fluid.kind = *fluid_kind_from_name(name);
+    d.fluid.kind = f.choice_of("name", kFluids);
     d.fluid.cavitation_pressure_pa =
         f.number("cavitation_pressure_bar", {0, 5, false, false}, "absolute cavitation pressure in bar") * kBar;
     f.finish();
@@ -209,7 +201,7 @@ Design load_design_text(std::string_view toml_text, const std::string& path) {
   {
     const TomlReader t = r.table("tooth_space_pressure");
     ToothSpacePressureModel& m = d.tooth_space_pressure;
-    m.kind = tsv_kind(t.choice_or("model", "ramp", {"ramp", "table"}));
+    m.kind = t.choice_or_of("model", ToothSpacePressureModel::Kind::Ramp, ToothSpacePressureModel::kKinds);
     m.mesh_half_angle_rad = t.number_or("mesh_half_angle_deg", 25.0, Range::open_closed(0, 90),
                                         "half-width of the meshing zone about the line of centres, deg") * kDeg;
     m.seal_start_rad = t.number_or("seal_start_deg", 60.0, Range::open_closed(0, 360), "travel angle where the sealing arc starts, deg") * kDeg;

@@ -163,10 +163,14 @@ static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, cons
 
 // --linear-solver and --cavitation into the film options.
 static void film_solver_options(const EvaluateArgs& a, egm::FilmOptions& f) {
-  if (!egm::linear_solver_from_name(a.linear_solver, &f.linear_solver))
-    throw egm::InputError("--linear-solver: unknown '" + a.linear_solver + "'; valid: cholmod, umfpack, cg");
-  if (!egm::cavitation_model_from_name(a.cavitation, &f.cavitation))
-    throw egm::InputError("--cavitation: unknown '" + a.cavitation + "'; valid: jfo, swift-stieber, none");
+  const auto solver = egm::from_name(egm::kLinearSolvers, a.linear_solver);
+  if (!solver)
+    throw egm::InputError("--linear-solver: unknown '" + a.linear_solver + "'; valid: " + egm::joined_names(egm::kLinearSolvers));
+  f.linear_solver = *solver;
+  const auto cavitation = egm::from_name(egm::kCavitationModels, a.cavitation);
+  if (!cavitation)
+    throw egm::InputError("--cavitation: unknown '" + a.cavitation + "'; valid: " + egm::joined_names(egm::kCavitationModels));
+  f.cavitation = *cavitation;
 }
 
 // The FE influence matrices of the design (built once, then from the cache).

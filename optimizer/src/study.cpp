@@ -180,7 +180,7 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
   if (auto t = r.table_opt("model")) {
     StudyModel& m = s.model;
     m.mixed = t->choice_or("film", "mixed", {"mixed", "full_film"}) == "mixed";
-    m.cavitation = t->choice_or("cavitation", m.cavitation, {"jfo", "swift-stieber", "none"});
+    m.cavitation = t->choice_or("cavitation", m.cavitation, egm::names(egm::kCavitationModels));
     m.refine = t->integer_or("refine", m.refine, 0, 3, "grid refinement level");
     m.steps_per_period = t->integer_or("steps_per_period", m.steps_per_period, 1, 1024, "march steps per tooth pitch");
     if ((32 << m.refine) % m.steps_per_period != 0)
@@ -240,8 +240,7 @@ egm::ModelOptions model_options(const StudyModel& m) {
   o.steps_per_period = m.steps_per_period;
   o.max_periods = m.max_periods;
   o.thermal = m.thermal;
-  if (!egm::cavitation_model_from_name(m.cavitation, &o.film.cavitation))
-    throw egm::InputError("model: cavitation: unknown \"" + m.cavitation + "\"");
+  o.film.cavitation = *egm::from_name(egm::kCavitationModels, m.cavitation);  // (checked on reading)
   o.zoom.enabled = o.film.cavitation != egm::CavitationModel::SwiftStieber;  // (egm/zoom.hpp: not with it)
   return o;
 }

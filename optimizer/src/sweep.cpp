@@ -60,7 +60,7 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
     }
     if (auto t = r.table_opt("model")) {
       s.models = {t->choice_or("film", "mixed", {"mixed", "full_film"})};
-      s.cavitation = t->choice_or("cavitation", "jfo", {"jfo", "swift-stieber", "none"});
+      s.cavitation = t->choice_or("cavitation", "jfo", egm::names(egm::kCavitationModels));
       s.march = t->choice_or("march", "transient", {"transient", "periodic"});
       s.steps_per_period = t->integer_or("steps_per_period", 16, 2, 1024, "march steps per tooth pitch (divides 32 x 2^refine)");
       s.max_periods = t->integer_or("max_periods", 40, 1, 100000, "periods marched per condition at most");
@@ -135,7 +135,7 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
     }
     if (s.pressures_bar.empty() || s.speeds_rpm.empty()) t.fail("pressures_bar", "expected at least one pressure and one speed");
     s.models = t.has("models") ? t.strings("models", {"mixed", "full_film"}) : std::vector<std::string>{"mixed"};
-    s.cavitation = t.choice_or("cavitation", "jfo", {"jfo", "swift-stieber", "none"});
+    s.cavitation = t.choice_or("cavitation", "jfo", egm::names(egm::kCavitationModels));
     s.deformation = t.boolean_or("deformation", false);
     s.thermal = t.boolean_or("thermal", true);
     s.max_periods = t.integer_or("max_periods", egm::ModelOptions{}.max_periods, 1, 100000,
@@ -241,7 +241,7 @@ egm::ModelOptions sequence_options(const SweepStudy& st, const SweepStudy::Leg& 
   const bool mixed = st.models.empty() || st.models.front() == "mixed";
   o.film.flow_factors = mixed;
   o.contact = mixed;
-  egm::cavitation_model_from_name(st.cavitation, &o.film.cavitation);
+  o.film.cavitation = *egm::from_name(egm::kCavitationModels, st.cavitation);
   o.thermal = st.thermal;
   o.steps_per_period = st.steps_per_period;
   o.max_periods = st.max_periods;
@@ -427,7 +427,7 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
     egm::ModelOptions o;
     o.film.flow_factors = p.model == "mixed";
     o.contact = p.model == "mixed";
-    egm::cavitation_model_from_name(st.cavitation, &o.film.cavitation);
+    o.film.cavitation = *egm::from_name(egm::kCavitationModels, st.cavitation);
     o.thermal = st.thermal;
     o.max_periods = st.max_periods;
     if (model) {  // elastic only: thermal deformation would need the thermal model's heat fluxes, which a sweep does not tune

@@ -30,18 +30,18 @@ double nu_cSt(const Fluid& f, double p, double T) {
 
 TEST(FluidNames, RoundTripAndRejectUnknown) {
   for (FluidKind k : {FluidKind::IsoVG46, FluidKind::Water, FluidKind::JetA}) {
-    const auto parsed = egm::fluid_kind_from_name(egm::fluid_kind_name(k));
+    const auto parsed = egm::from_name(egm::kFluids, egm::fluid_kind_name(k));
     ASSERT_TRUE(parsed.has_value());
     EXPECT_EQ(*parsed, k);
-    EXPECT_NE(egm::fluid_kind_choices().find(egm::fluid_kind_name(k)), std::string::npos);
+    EXPECT_NE(egm::joined_names(egm::kFluids).find(egm::fluid_kind_name(k)), std::string::npos);
   }
-  EXPECT_EQ(egm::fluid_kind_from_name("iso_vg46"), FluidKind::IsoVG46);
-  EXPECT_EQ(egm::fluid_kind_from_name("water"), FluidKind::Water);
-  EXPECT_EQ(egm::fluid_kind_from_name("jet_a"), FluidKind::JetA);
-  EXPECT_FALSE(egm::fluid_kind_from_name("ISO_VG46").has_value());
-  EXPECT_FALSE(egm::fluid_kind_from_name("oil").has_value());
-  EXPECT_FALSE(egm::fluid_kind_from_name("").has_value());
-  EXPECT_FALSE(egm::fluid_kind_from_name("water ").has_value());
+  EXPECT_EQ(egm::from_name(egm::kFluids, "iso_vg46"), FluidKind::IsoVG46);
+  EXPECT_EQ(egm::from_name(egm::kFluids, "water"), FluidKind::Water);
+  EXPECT_EQ(egm::from_name(egm::kFluids, "jet_a"), FluidKind::JetA);
+  EXPECT_FALSE(egm::from_name(egm::kFluids, "ISO_VG46").has_value());
+  EXPECT_FALSE(egm::from_name(egm::kFluids, "oil").has_value());
+  EXPECT_FALSE(egm::from_name(egm::kFluids, "").has_value());
+  EXPECT_FALSE(egm::from_name(egm::kFluids, "water ").has_value());
 }
 
 TEST(FluidState, InvalidStateThrows) {

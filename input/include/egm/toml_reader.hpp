@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "egm/input_error.hpp"
+#include "egm/names.hpp"
 #include "egm/types.hpp"
 
 namespace egm {
@@ -51,6 +52,15 @@ class TomlReader {
   std::string choice(std::string_view key, const std::vector<std::string>& choices) const;
   std::string choice_or(std::string_view key, std::string fallback,
                         const std::vector<std::string>& choices) const;
+  // The same for an enum, by its name table (egm/names.hpp).
+  template <class E, std::size_t N>
+  E choice_of(std::string_view key, const std::array<Named<E>, N>& table) const {
+    return *from_name(table, choice(key, names(table)));
+  }
+  template <class E, std::size_t N>
+  E choice_or_of(std::string_view key, E fallback, const std::array<Named<E>, N>& table) const {
+    return *from_name(table, choice_or(key, std::string(name_of(table, fallback)), names(table)));
+  }
   Vec2 pair(std::string_view key, std::string_view what) const;            // [x, y]
   std::vector<Vec2> points(std::string_view key, std::string_view what) const;  // [[x,y], ...]
   std::vector<double> numbers(std::string_view key, std::string_view what) const;  // [a, b, ...]

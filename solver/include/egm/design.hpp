@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "egm/fluid.hpp"
+#include "egm/names.hpp"
 #include "egm/types.hpp"
 
 namespace egm {
@@ -37,6 +38,7 @@ struct GearSpec {
 };
 
 enum class GrooveKind { HP, LP };
+inline constexpr std::array<Named<GrooveKind>, 2> kGrooveKinds{{{"hp", GrooveKind::HP}, {"lp", GrooveKind::LP}}};
 
 struct Groove {
   std::string name;
@@ -45,6 +47,8 @@ struct Groove {
 };
 
 enum class BushingType { PressurePlate, BearingBlock };
+inline constexpr std::array<Named<BushingType>, 2> kBushingTypes{
+    {{"pressure_plate", BushingType::PressurePlate}, {"bearing_block", BushingType::BearingBlock}}};
 
 struct MaterialRegion {
   std::string region;                   // "body", "face"
@@ -103,6 +107,7 @@ struct Shaping {
 // suction side in the direction of rotation (0 = just out of mesh, 2 pi = back in).
 struct ToothSpacePressureModel {
   enum class Kind { Ramp, Table } kind = Kind::Ramp;
+  static constexpr std::array<Named<Kind>, 2> kKinds{{{"ramp", Kind::Ramp}, {"table", Kind::Table}}};
   double seal_start_rad = 0;            // end of suction arc (LP until here)
   double seal_end_rad = 0;              // start of delivery arc (HP from here)
   double mesh_half_angle_rad = 0;       // |angle from line of centres| below this: meshing zone
@@ -141,6 +146,8 @@ struct Design {
   // the bushing's roughness), the gears float axially between the two.
   // Needs interfaces = 2.
   enum class MachineBalance { Symmetric, Asymmetric } balance = MachineBalance::Symmetric;
+  static constexpr std::array<Named<MachineBalance>, 2> kBalances{
+      {{"symmetric", MachineBalance::Symmetric}, {"asymmetric", MachineBalance::Asymmetric}}};
   bool asymmetric() const { return balance == MachineBalance::Asymmetric; }
   double stated_displacement_m3 = 0;    // per revolution, as stated by the maker
   GearSpec gears;

@@ -32,6 +32,7 @@
 #include "egm/fixed_gap.hpp"
 #include "egm/zoom.hpp"
 #include "egm/gap.hpp"
+#include "egm/names.hpp"
 #include "egm/thermal.hpp"
 
 namespace egm {
@@ -159,7 +160,9 @@ struct ModelOptions {
 };
 
 enum class EvalStatus { Converged, NotPeriodic, Failed };
-const char* to_string(EvalStatus s);
+inline constexpr std::array<Named<EvalStatus>, 3> kEvalStatuses{
+    {{"converged", EvalStatus::Converged}, {"not periodic", EvalStatus::NotPeriodic}, {"failed", EvalStatus::Failed}}};
+inline const char* to_string(EvalStatus s) { return name_of(kEvalStatuses, s).data(); }  // (literals: 0-terminated)
 
 // One angular step of the converged period (and of the history).
 struct StepRecord {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "egm/fluid.hpp"
+#include "egm/names.hpp"
 #include "egm/structured_grid.hpp"
 
 namespace egm {
@@ -28,9 +29,11 @@ enum class LinearSolverKind { Cholmod, Umfpack, ConjugateGradient };
 //    (p - p_cav)(1 - theta) = 0, with upwinded Couette transport of theta,
 //    solved by a semismooth Newton method on one unknown per cell.
 enum class CavitationModel { None, SwiftStieber, MassConserving };
-bool cavitation_model_from_name(const std::string& name, CavitationModel* out);  // "none", "swift-stieber", "jfo"
-// "cholmod", "umfpack", "cg"; false if unknown.
-bool linear_solver_from_name(const std::string& name, LinearSolverKind* out);
+inline constexpr std::array<Named<CavitationModel>, 3> kCavitationModels{
+    {{"jfo", CavitationModel::MassConserving}, {"swift-stieber", CavitationModel::SwiftStieber}, {"none", CavitationModel::None}}};
+inline constexpr std::array<Named<LinearSolverKind>, 3> kLinearSolvers{{{"cholmod", LinearSolverKind::Cholmod},
+                                                                        {"umfpack", LinearSolverKind::Umfpack},
+                                                                        {"cg", LinearSolverKind::ConjugateGradient}}};
 
 struct FilmOptions {
   LinearSolverKind linear_solver = LinearSolverKind::Cholmod;
@@ -60,7 +63,11 @@ struct FilmOptions {
 };
 
 enum class SolveStatus { Converged, NotConverged, LinearSolverFailed, InvalidInput };
-const char* to_string(SolveStatus s);
+inline constexpr std::array<Named<SolveStatus>, 4> kSolveStatuses{{{"converged", SolveStatus::Converged},
+                                                                   {"not converged", SolveStatus::NotConverged},
+                                                                   {"linear solver failed", SolveStatus::LinearSolverFailed},
+                                                                   {"invalid input", SolveStatus::InvalidInput}}};
+inline const char* to_string(SolveStatus s) { return name_of(kSolveStatuses, s).data(); }  // (literals: 0-terminated)
 
 struct FilmSummary {
   SolveStatus status = SolveStatus::InvalidInput;

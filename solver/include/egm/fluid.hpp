@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "egm/names.hpp"
+
 namespace egm {
 
 inline constexpr double kAtmosphere_Pa = 101325.0;
@@ -14,11 +16,12 @@ inline constexpr double kAtmosphere_Pa = 101325.0;
 // selectable in design files).
 enum class FluidKind { IsoVG46, Water, JetA, Constant };
 
-// Parse "iso_vg46", "water", "jet_a"; nullopt for anything else.
-std::optional<FluidKind> fluid_kind_from_name(std::string_view name);
-std::string fluid_kind_name(FluidKind kind);
-// Comma-separated list of the valid names (for error messages).
-std::string fluid_kind_choices();
+// The fluids a design file may name (the constant fluid is not one of them).
+inline constexpr std::array<Named<FluidKind>, 3> kFluids{
+    {{"iso_vg46", FluidKind::IsoVG46}, {"water", FluidKind::Water}, {"jet_a", FluidKind::JetA}}};
+inline std::string fluid_kind_name(FluidKind kind) {
+  return kind == FluidKind::Constant ? "constant" : std::string(name_of(kFluids, kind));
+}
 
 // A fluid: density and viscosity as functions of (p, T), and its cavitation
 // (saturation) pressure. Cheap to copy.

@@ -25,22 +25,6 @@
 
 namespace egm {
 
-bool linear_solver_from_name(const std::string& n, LinearSolverKind* out) {
-  if (n == "cholmod") *out = LinearSolverKind::Cholmod;
-  else if (n == "umfpack") *out = LinearSolverKind::Umfpack;
-  else if (n == "cg") *out = LinearSolverKind::ConjugateGradient;
-  else return false;
-  return true;
-}
-
-bool cavitation_model_from_name(const std::string& n, CavitationModel* out) {
-  if (n == "none") *out = CavitationModel::None;
-  else if (n == "swift-stieber") *out = CavitationModel::SwiftStieber;
-  else if (n == "jfo") *out = CavitationModel::MassConserving;
-  else return false;
-  return true;
-}
-
 bool FilmOptions::IsValid(std::string* e) const {
   auto bad = [&](const char* m) { if (e) *e = m; return false; };
   if (max_picard_iterations < 1) return bad("max_picard_iterations must be >= 1");
@@ -54,16 +38,6 @@ bool FilmOptions::IsValid(std::string* e) const {
   if (!(h_floor_m > 0)) return bad("h_floor_m must be > 0");
   if (!(h_floor_sigma_fraction >= 0)) return bad("h_floor_sigma_fraction must be >= 0");
   return true;
-}
-
-const char* to_string(SolveStatus s) {
-  switch (s) {
-    case SolveStatus::Converged: return "converged";
-    case SolveStatus::NotConverged: return "not converged";
-    case SolveStatus::LinearSolverFailed: return "linear solver failed";
-    case SolveStatus::InvalidInput: return "invalid input";
-  }
-  return "?";
 }
 
 std::string FilmSummary::BriefReport() const {

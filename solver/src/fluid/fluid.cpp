@@ -124,25 +124,6 @@ double jet_rho0(double T_K) {
 
 }  // namespace
 
-std::optional<FluidKind> fluid_kind_from_name(std::string_view name) {
-  if (name == "iso_vg46") return FluidKind::IsoVG46;
-  if (name == "water") return FluidKind::Water;
-  if (name == "jet_a") return FluidKind::JetA;
-  return std::nullopt;
-}
-
-std::string fluid_kind_name(FluidKind kind) {
-  switch (kind) {
-    case FluidKind::IsoVG46: return "iso_vg46";
-    case FluidKind::Water: return "water";
-    case FluidKind::JetA: return "jet_a";
-    case FluidKind::Constant: return "constant";
-  }
-  return "unknown";
-}
-
-std::string fluid_kind_choices() { return "iso_vg46, water, jet_a"; }
-
 double Fluid::density_kg_per_m3(double p_abs_pa, double T_K) const {
   check_state(p_abs_pa, T_K, "density_kg_per_m3");
   const double pg = gauge_pressure(p_abs_pa);

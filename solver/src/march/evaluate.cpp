@@ -44,15 +44,6 @@ bool ModelOptions::IsValid(std::string* e) const {
   return film.IsValid(e);
 }
 
-const char* to_string(EvalStatus s) {
-  switch (s) {
-    case EvalStatus::Converged: return "converged";
-    case EvalStatus::NotPeriodic: return "not periodic";
-    case EvalStatus::Failed: return "failed";
-  }
-  return "?";
-}
-
 namespace {
 
 using Vec3 = Eigen::Vector3d;
