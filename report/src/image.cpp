@@ -665,90 +665,104 @@ Axis fitted_axis(double lo, double hi, bool log, int length_px, Extent extent, i
 
 }  // namespace
 
-bool write_line_plot(const std::string& path, const std::vector<Series>& series,
-                     const PlotOptions& opts, std::string* error) {
-  for (const auto& s : series)
-    if (s.x.size() != s.y.size()) {
-      if (error)
-        *error = "cannot plot '" + path + "': series '" + s.label + "' has " +
-                 std::to_string(s.x.size()) + " x values but " + std::to_string(s.y.size()) +
-                 " y values";
-      return false;
-    }
-  const int W = std::max(200, opts.width_px), H = std::max(150, opts.height_px);
-  Canvas cv(W, H);
-  const int s = std::max(1, (std::min(W, H) + 100) / 300);  // text scale
-  const int ts = s + 1;                             // title scale
-  const int ch = text_height_px(s);
+namespace {
 
-  // Data range in plot coordinates.
-  auto usable = [&](double x, double y) {
-    return std::isfinite(x) && std::isfinite(y) && (!opts.log_x || x > 0) &&
-           (!opts.log_y || y > 0);
-  };
-  auto tx = [&](double x) { return opts.log_x ? std::log10(x) : x; };
-  auto ty = [&](double y) { return opts.log_y ? std::log10(y) : y; };
-  double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
+// The data's range in plot coordinates (log10 on a log axis), over the points
+// a log axis can show; (0, 1) where there are none.
+struct PlotFrame {
+  const PlotOptions& opts;
+  bool usable(double x, double y) const {
+    return std::isfinite(x) && std::isfinite(y) && (!opts.log_x || x > 0) && (!opts.log_y || y > 0);
+  }
+  double tx(double x) const { return opts.log_x ? std::log10(x) : x; }
+  double ty(double y) const { return opts.log_y ? std::log10(y) : y; }
+};
+
+void data_range(const std::vector<Series>& series, const PlotFrame& f, double* xlo, double* xhi, double* ylo,
+                double* yhi) {
+  *xlo = std::numeric_limits<double>::infinity();
+  *xhi = -*xlo;
+  *ylo = *xlo;
+  *yhi = -*xlo;
   for (const auto& se : series)
     for (std::size_t i = 0; i < se.x.size(); ++i)
-      if (usable(se.x[i], se.y[i])) {
-        xlo = std::min(xlo, tx(se.x[i]));
-        xhi = std::max(xhi, tx(se.x[i]));
-        ylo = std::min(ylo, ty(se.y[i]));
-        yhi = std::max(yhi, ty(se.y[i]));
+      if (f.usable(se.x[i], se.y[i])) {
+        *xlo = std::min(*xlo, f.tx(se.x[i]));
+        *xhi = std::max(*xhi, f.tx(se.x[i]));
+        *ylo = std::min(*ylo, f.ty(se.y[i]));
+        *yhi = std::max(*yhi, f.ty(se.y[i]));
       }
-  if (!(xlo <= xhi)) {
-    xlo = 0;
-    xhi = 1;
+  if (!(*xlo <= *xhi)) {
+    *xlo = 0;
+    *xhi = 1;
   }
-  if (!(ylo <= yhi)) {
-    ylo = 0;
-    yhi = 1;
+  if (!(*ylo <= *yhi)) {
+    *ylo = 0;
+    *yhi = 1;
   }
+}
 
-  // Layout. The y axis is fitted on an estimated height, then the margins.
-  const int top = 10 * s + (opts.title.empty() ? 0 : text_height_px(ts) + 10 * s);
+// Where the plot box lies and how its axes are ticked: the y axis fitted on
+// an estimated height, then the margins from its labels.
+struct PlotLayout {
+  int W, H, s, ts, ch;  // canvas, text scale, title scale, text height
+  int L, R, T, B;       // the plot box (px)
+  Axis xa, ya;
+  double X(double v) const { return L + (v - xa.lo) / (xa.hi - xa.lo) * (R - L); }
+  double Y(double v) const { return B - (v - ya.lo) / (ya.hi - ya.lo) * (B - T); }
+};
+
+PlotLayout layout(const PlotOptions& opts, double xlo, double xhi, double ylo, double yhi) {
+  PlotLayout l;
+  l.W = std::max(200, opts.width_px);
+  l.H = std::max(150, opts.height_px);
+  l.s = std::max(1, (std::min(l.W, l.H) + 100) / 300);
+  l.ts = l.s + 1;
+  l.ch = text_height_px(l.s);
+  const int s = l.s, ch = l.ch;
+  const int top = 10 * s + (opts.title.empty() ? 0 : text_height_px(l.ts) + 10 * s);
   const int bottom = 6 * s + ch + (opts.xlabel.empty() ? 0 : 8 * s + ch) + 10 * s;
-  const int plot_h = H - top - bottom;
-  const Axis ya = fitted_axis(ylo, yhi, opts.log_y, plot_h, [&](const std::string&) { return ch; },
-                              2 * ch);
+  const int plot_h = l.H - top - bottom;
+  l.ya = fitted_axis(ylo, yhi, opts.log_y, plot_h, [&](const std::string&) { return ch; }, 2 * ch);
   int ytick_w = 0;
-  for (const auto& l : ya.labels) ytick_w = std::max(ytick_w, text_width_px(l, s));
+  for (const auto& lab : l.ya.labels) ytick_w = std::max(ytick_w, text_width_px(lab, s));
   const int left = 8 * s + (opts.ylabel.empty() ? 0 : ch + 10 * s) + ytick_w + 8 * s;
   // The last x label is centred on the right edge; leave room for half of it.
   const int right = 24 * s;
-  const int plot_w = W - left - right;
-  const Axis xa = fitted_axis(xlo, xhi, opts.log_x, plot_w,
-                              [&](const std::string& l) { return text_width_px(l, s); }, 4 * ch);
-  const int L = left, R = W - right, T = top, B = H - bottom;
-  auto X = [&](double v) { return L + (v - xa.lo) / (xa.hi - xa.lo) * (R - L); };
-  auto Y = [&](double v) { return B - (v - ya.lo) / (ya.hi - ya.lo) * (B - T); };
+  const int plot_w = l.W - left - right;
+  l.xa = fitted_axis(xlo, xhi, opts.log_x, plot_w, [&](const std::string& lab) { return text_width_px(lab, s); }, 4 * ch);
+  l.L = left;
+  l.R = l.W - right;
+  l.T = top;
+  l.B = l.H - bottom;
+  return l;
+}
 
-  // Grid, ticks, labels.
+// Grid, ticks and their labels, the box, the title and the axis labels.
+void draw_axes(Canvas& cv, const PlotLayout& l, const PlotOptions& opts) {
+  const int s = l.s, ch = l.ch, L = l.L, R = l.R, T = l.T, B = l.B, W = l.W, H = l.H;
   const Rgb grid{225, 225, 225};
-  for (double v : xa.major) cv.line_px(X(v), T, X(v), B, grid);
-  for (double v : ya.major) cv.line_px(L, Y(v), R, Y(v), grid);
-  for (std::size_t k = 0; k < xa.major.size(); ++k) {
-    const double px = X(xa.major[k]);
+  for (double v : l.xa.major) cv.line_px(l.X(v), T, l.X(v), B, grid);
+  for (double v : l.ya.major) cv.line_px(L, l.Y(v), R, l.Y(v), grid);
+  for (std::size_t k = 0; k < l.xa.major.size(); ++k) {
+    const double px = l.X(l.xa.major[k]);
     cv.line_px(px, B, px, B + 4 * s, kBlack, 1);
-    const int w = text_width_px(xa.labels[k], s);
-    cv.text_px(static_cast<int>(std::lround(px)) - w / 2, B + 7 * s, xa.labels[k], kBlack, s);
+    const int w = text_width_px(l.xa.labels[k], s);
+    cv.text_px(static_cast<int>(std::lround(px)) - w / 2, B + 7 * s, l.xa.labels[k], kBlack, s);
   }
-  for (double v : xa.minor) cv.line_px(X(v), B, X(v), B + 2 * s, kBlack, 1);
-  for (std::size_t k = 0; k < ya.major.size(); ++k) {
-    const double py = Y(ya.major[k]);
+  for (double v : l.xa.minor) cv.line_px(l.X(v), B, l.X(v), B + 2 * s, kBlack, 1);
+  for (std::size_t k = 0; k < l.ya.major.size(); ++k) {
+    const double py = l.Y(l.ya.major[k]);
     cv.line_px(L - 4 * s, py, L, py, kBlack, 1);
-    const int w = text_width_px(ya.labels[k], s);
-    cv.text_px(L - 7 * s - w, static_cast<int>(std::lround(py)) - ch / 2, ya.labels[k], kBlack,
-               s);
+    const int w = text_width_px(l.ya.labels[k], s);
+    cv.text_px(L - 7 * s - w, static_cast<int>(std::lround(py)) - ch / 2, l.ya.labels[k], kBlack, s);
   }
-  for (double v : ya.minor) cv.line_px(L - 2 * s, Y(v), L, Y(v), kBlack, 1);
+  for (double v : l.ya.minor) cv.line_px(L - 2 * s, l.Y(v), L, l.Y(v), kBlack, 1);
   cv.rect_px(L, T, R, B, kBlack, false);
-
   if (!opts.title.empty()) {
-    const int w = text_width_px(opts.title, ts);
+    const int w = text_width_px(opts.title, l.ts);
     const int x = std::clamp((L + R) / 2 - w / 2, 0, std::max(0, W - w));
-    cv.text_px(x, 10 * s, opts.title, kBlack, ts);
+    cv.text_px(x, 10 * s, opts.title, kBlack, l.ts);
   }
   if (!opts.xlabel.empty()) {
     const int w = text_width_px(opts.xlabel, s);
@@ -760,41 +774,44 @@ bool write_line_plot(const std::string& path, const std::vector<Series>& series,
     const int y = std::clamp((T + B) / 2 + len / 2, std::min(len, H - 1), H - 1);
     text_vertical(cv, 8 * s, y, opts.ylabel, kBlack, s);
   }
+}
 
-  // Colours: series sharing the default colour get distinct tab10 colours,
-  // skipping palette entries other series use explicitly.
+// Series sharing the default colour get distinct tab10 colours, skipping
+// palette entries other series use explicitly.
+std::vector<Rgb> series_colors(const std::vector<Series>& series) {
   const Rgb def = Series{}.color;
   std::vector<Rgb> colors;
   std::size_t n_default = 0;
   for (const auto& se : series) n_default += same(se.color, def) ? 1 : 0;
-  {
-    std::vector<Rgb> palette;
-    for (const Rgb& c : kTab10) {
-      bool taken = false;
-      for (const auto& se : series) taken = taken || (!same(se.color, def) && same(se.color, c));
-      if (!taken) palette.push_back(c);
-    }
-    std::size_t k = 0;
-    for (const auto& se : series) {
-      if (n_default > 1 && same(se.color, def)) colors.push_back(palette[k++ % palette.size()]);
-      else colors.push_back(se.color);
-    }
+  std::vector<Rgb> palette;
+  for (const Rgb& c : kTab10) {
+    bool taken = false;
+    for (const auto& se : series) taken = taken || (!same(se.color, def) && same(se.color, c));
+    if (!taken) palette.push_back(c);
   }
+  std::size_t k = 0;
+  for (const auto& se : series) {
+    if (n_default > 1 && same(se.color, def)) colors.push_back(palette[k++ % palette.size()]);
+    else colors.push_back(se.color);
+  }
+  return colors;
+}
 
-  // Series.
-  const int lw = s;
-  const int msize = 2 * s + 3;
-  std::vector<std::array<double, 2>> drawn;  // pixel positions, for the legend placement
+// The series' lines and markers; returns the pixels drawn (for the legend).
+std::vector<std::array<double, 2>> draw_series(Canvas& cv, const PlotLayout& l, const PlotFrame& f,
+                                               const std::vector<Series>& series, const std::vector<Rgb>& colors) {
+  const int lw = l.s, msize = 2 * l.s + 3;
+  std::vector<std::array<double, 2>> drawn;
   for (std::size_t si = 0; si < series.size(); ++si) {
     const auto& se = series[si];
     bool have_prev = false;
     double px0 = 0, py0 = 0;
     for (std::size_t i = 0; i < se.x.size(); ++i) {
-      if (!usable(se.x[i], se.y[i])) {
+      if (!f.usable(se.x[i], se.y[i])) {
         have_prev = false;
         continue;
       }
-      const double px = X(tx(se.x[i])), py = Y(ty(se.y[i]));
+      const double px = l.X(f.tx(se.x[i])), py = l.Y(f.ty(se.y[i]));
       drawn.push_back({px, py});
       if (have_prev && se.lines) cv.line_px(px0, py0, px, py, colors[si], lw);
       else if (se.lines || !se.markers) cv.line_px(px, py, px, py, colors[si], lw);
@@ -804,57 +821,81 @@ bool write_line_plot(const std::string& path, const std::vector<Series>& series,
     }
     if (se.markers)
       for (std::size_t i = 0; i < se.x.size(); ++i)
-        if (usable(se.x[i], se.y[i])) {
-          const int mx = static_cast<int>(std::lround(X(tx(se.x[i])))) - (msize - 1) / 2;
-          const int my = static_cast<int>(std::lround(Y(ty(se.y[i])))) - (msize - 1) / 2;
+        if (f.usable(se.x[i], se.y[i])) {
+          const int mx = static_cast<int>(std::lround(l.X(f.tx(se.x[i])))) - (msize - 1) / 2;
+          const int my = static_cast<int>(std::lround(l.Y(f.ty(se.y[i])))) - (msize - 1) / 2;
           cv.rect_px(mx, my, mx + msize - 1, my + msize - 1, colors[si], true);
         }
   }
+  return drawn;
+}
 
-  // Legend in the plot corner covering the fewest data points.
+// The legend, in the plot corner covering the fewest data points.
+void draw_legend(Canvas& cv, const PlotLayout& l, const std::vector<Series>& series, const std::vector<Rgb>& colors,
+                 const std::vector<std::array<double, 2>>& drawn) {
   std::vector<std::size_t> entries;
   for (std::size_t si = 0; si < series.size(); ++si)
     if (!series[si].label.empty()) entries.push_back(si);
-  if (!entries.empty()) {
-    const int sample = 20 * s, pad = 6 * s, row = ch + 6 * s;
-    int label_w = 0;
-    for (auto si : entries) label_w = std::max(label_w, text_width_px(series[si].label, s));
-    const int bw = pad + sample + pad + label_w + pad;
-    const int bh = pad + static_cast<int>(entries.size()) * row;
-    const int inset = 8 * s;
-    const int cand[4][2] = {{R - inset - bw, T + inset},
-                            {L + inset, T + inset},
-                            {R - inset - bw, B - inset - bh},
-                            {L + inset, B - inset - bh}};
-    int best = 0;
-    std::size_t best_count = std::numeric_limits<std::size_t>::max();
-    for (int c = 0; c < 4; ++c) {
-      std::size_t count = 0;
-      for (const auto& p : drawn)
-        if (p[0] >= cand[c][0] - pad && p[0] <= cand[c][0] + bw + pad &&
-            p[1] >= cand[c][1] - pad && p[1] <= cand[c][1] + bh + pad)
-          ++count;
-      if (count < best_count) {
-        best_count = count;
-        best = c;
-      }
-    }
-    const int lx = cand[best][0], ly = cand[best][1];
-    cv.rect_px(lx, ly, lx + bw, ly + bh, kWhite, true);
-    cv.rect_px(lx, ly, lx + bw, ly + bh, Rgb{120, 120, 120}, false);
-    for (std::size_t k = 0; k < entries.size(); ++k) {
-      const auto si = entries[k];
-      const int yc = ly + pad + static_cast<int>(k) * row + ch / 2;
-      cv.line_px(lx + pad, yc, lx + pad + sample, yc, colors[si], lw);
-      if (series[si].markers) {
-        const int mx = lx + pad + sample / 2 - (msize - 1) / 2;
-        cv.rect_px(mx, yc - (msize - 1) / 2, mx + msize - 1, yc - (msize - 1) / 2 + msize - 1,
-                   colors[si], true);
-      }
-      cv.text_px(lx + pad + sample + pad, yc - ch / 2, series[si].label, kBlack, s);
+  if (entries.empty()) return;
+  const int s = l.s, ch = l.ch, lw = s, msize = 2 * s + 3;
+  const int sample = 20 * s, pad = 6 * s, row = ch + 6 * s;
+  int label_w = 0;
+  for (auto si : entries) label_w = std::max(label_w, text_width_px(series[si].label, s));
+  const int bw = pad + sample + pad + label_w + pad;
+  const int bh = pad + static_cast<int>(entries.size()) * row;
+  const int inset = 8 * s;
+  const int cand[4][2] = {{l.R - inset - bw, l.T + inset},
+                          {l.L + inset, l.T + inset},
+                          {l.R - inset - bw, l.B - inset - bh},
+                          {l.L + inset, l.B - inset - bh}};
+  int best = 0;
+  std::size_t best_count = std::numeric_limits<std::size_t>::max();
+  for (int c = 0; c < 4; ++c) {
+    std::size_t count = 0;
+    for (const auto& p : drawn)
+      if (p[0] >= cand[c][0] - pad && p[0] <= cand[c][0] + bw + pad && p[1] >= cand[c][1] - pad &&
+          p[1] <= cand[c][1] + bh + pad)
+        ++count;
+    if (count < best_count) {
+      best_count = count;
+      best = c;
     }
   }
+  const int lx = cand[best][0], ly = cand[best][1];
+  cv.rect_px(lx, ly, lx + bw, ly + bh, kWhite, true);
+  cv.rect_px(lx, ly, lx + bw, ly + bh, Rgb{120, 120, 120}, false);
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const auto si = entries[k];
+    const int yc = ly + pad + static_cast<int>(k) * row + ch / 2;
+    cv.line_px(lx + pad, yc, lx + pad + sample, yc, colors[si], lw);
+    if (series[si].markers) {
+      const int mx = lx + pad + sample / 2 - (msize - 1) / 2;
+      cv.rect_px(mx, yc - (msize - 1) / 2, mx + msize - 1, yc - (msize - 1) / 2 + msize - 1, colors[si], true);
+    }
+    cv.text_px(lx + pad + sample + pad, yc - ch / 2, series[si].label, kBlack, s);
+  }
+}
 
+}  // namespace
+
+bool write_line_plot(const std::string& path, const std::vector<Series>& series, const PlotOptions& opts,
+                     std::string* error) {
+  for (const auto& s : series)
+    if (s.x.size() != s.y.size()) {
+      if (error)
+        *error = "cannot plot '" + path + "': series '" + s.label + "' has " + std::to_string(s.x.size()) +
+                 " x values but " + std::to_string(s.y.size()) + " y values";
+      return false;
+    }
+  const PlotFrame frame{opts};
+  double xlo, xhi, ylo, yhi;
+  data_range(series, frame, &xlo, &xhi, &ylo, &yhi);
+  const PlotLayout l = layout(opts, xlo, xhi, ylo, yhi);
+  Canvas cv(l.W, l.H);
+  draw_axes(cv, l, opts);
+  const std::vector<Rgb> colors = series_colors(series);
+  const auto drawn = draw_series(cv, l, frame, series, colors);
+  draw_legend(cv, l, series, colors, drawn);
   return cv.write_png(path, error);
 }
 
