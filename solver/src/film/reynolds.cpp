@@ -22,8 +22,7 @@
 namespace egm {
 
 using cavitation::JfoResult;
-using cavitation::LinearSolve;
-using cavitation::solve_jfo;
+using cavitation::JfoSolver;
 using cavitation::solve_swift_stieber;
 using film::BoundaryFace;
 using film::CellCoef;
@@ -41,6 +40,10 @@ using film::SpMat;
 using film::seconds_since;
 
 namespace {
+
+// B -> X with X = J^-1 B (the columns of B solved together) for a kept
+// Jacobian J; false on failure (err says why)
+using LinearSolve = std::function<bool(const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* err)>;
 
 // The Newton and Schur work arrays of the cavitation solver are tens of MB,
 // allocated and freed at every iteration; with glibc's defaults each one is a
@@ -406,9 +409,14 @@ FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const 
     }
   };
   if (converged && o.cavitation == CavitationModel::MassConserving) {
-    const std::function<void(const LinearSolve&)> hook = responses;
-    const JfoResult jr = solve_jfo(pr, D, table, o, rho, x, theta,
-                                     (modes || gap_modes) && o.jfo_exact_responses ? &hook : nullptr);
+    const bool exact = (modes || gap_modes) && o.jfo_exact_responses;
+    JfoResult jr;
+    {
+      JfoSolver jfo(pr, D, table, o, rho, x, theta);
+      jr = jfo.solve(exact);
+      if (jr.converged && exact)
+        responses([&](const Eigen::MatrixXd& B, Eigen::MatrixXd& X, std::string* e) { return jfo.solve_linearised(B, X, e); });
+    }
     if (!jr.converged && warm) {  // retry from the full-film solution
       FilmProblem cold = pr;
       cold.initial_pressure_pa.clear();
