@@ -43,6 +43,12 @@ struct Discretization {
   std::shared_ptr<const TemperatureFactors> temperature;
 };
 
+// The roughness the solver works with (docs/model.md §4): sigma (0 without
+// flow factors), the shear flow factor's roughness ratio, and the film
+// thickness floor (max(h_floor_m, h_floor_sigma_fraction sigma), §2).
+struct SolverRoughness { double sigma_m = 0, ratio = 0, h_floor_m = 0; };
+SolverRoughness solver_roughness(const FilmProblem& pr, const FilmOptions& o);
+
 // The discretisation of the problem; *err says what is wrong if it cannot be.
 Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::string* err);
 

@@ -6,6 +6,7 @@
 
 #include "egm/film.hpp"
 #include "egm/flow_factors.hpp"
+#include "film/discretization.hpp"
 
 namespace egm {
 
@@ -14,9 +15,8 @@ ShearField film_shear(const FilmProblem& pr, const FilmSolution& S, const FilmOp
   ShearField F;
   F.tau_xi_pa.assign(G.cells(), 0.0);
   F.tau_eta_pa.assign(G.cells(), 0.0);
-  const double sigma = o.flow_factors ? std::hypot(pr.sigma1_m, pr.sigma2_m) : 0.0;
-  const double ratio = o.flow_factors ? flow::roughness_ratio(pr.sigma1_m, pr.sigma2_m) : 0.0;
-  const double floor = std::max(o.h_floor_m, o.h_floor_sigma_fraction * sigma);
+  const film::SolverRoughness rough = film::solver_roughness(pr, o);
+  const double sigma = rough.sigma_m, ratio = rough.ratio, floor = rough.h_floor_m;
   for (int c = 0; c < G.cells(); ++c) {
     if (pr.cell_patch[c] != kFilmCell) continue;
     const double h = std::max(pr.h_m[c], floor);
