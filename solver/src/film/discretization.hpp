@@ -3,6 +3,7 @@
 // the gap grid (docs/model.md §4): per film cell its flow coefficients, per
 // face its Poiseuille conductance (after the Kirchhoff transform) and its
 // Couette transport, per cell its squeeze volume rate.
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,6 +49,14 @@ struct Discretization {
 // thickness floor (max(h_floor_m, h_floor_sigma_fraction sigma), §2).
 struct SolverRoughness { double sigma_m = 0, ratio = 0, h_floor_m = 0; };
 SolverRoughness solver_roughness(const FilmProblem& pr, const FilmOptions& o);
+
+// A solution on the discretisation (of the density iteration or the JFO
+// solver): what the linear responses and the outputs are computed from.
+struct FilmState {
+  const Eigen::VectorXd& x;           // the Kirchhoff variable Psi(p) per unknown
+  const std::vector<double>& rho;     // density per cell
+  const std::vector<double>& theta;   // fluid fraction per cell
+};
 
 // The discretisation of the problem; *err says what is wrong if it cannot be.
 Discretization discretize(const FilmProblem& pr, const FilmOptions& o, std::string* err);
