@@ -1,4 +1,5 @@
-// The film problem's checks and areas, the film thickness's range, the
+// The film problem's checks and cell areas (the cut cells of docs/model.md
+// §1), the film thickness's range over the film and its edge (§2), the
 // options' checks and the summary's report (egm/film.hpp).
 #include <algorithm>
 #include <cmath>
@@ -94,8 +95,8 @@ double FilmProblem::film_area(int c) const {
   // a cell from two or three sides the strips can remove more than the cell
   // (a few cells of a tooth's corner per pitch, down to -0.35 of the cell).
   // A negative area would turn the cell's storage, shear and heat sources
-  // over (its film temperature fell below 0 K at Case 1B 100 bar 500 rpm);
-  // such a cell keeps kMinFilmAreaFraction of its own area.
+  // over (a film temperature below 0 K at Case 1B, 100 bar, 500 rpm); such a
+  // cell keeps kMinFilmAreaFraction of its own area (docs/model.md §1).
   return std::max(a, kMinFilmAreaFraction * cell);
 }
 

@@ -5,8 +5,8 @@
 // equations -- the full-film system's, or with JFO the complementarity
 // system's at the solution's cavity set (dp = 0 in the cavity, where theta
 // takes the change; the full-film system instead lets those cells' pressures
-// move, and the stiffness of a cavitating film was then off by enough to cost
-// the period-map Newton a march period). All right-hand sides are built
+// move, which puts a cavitating film's stiffness off by enough to cost the
+// period-map Newton a march period). All right-hand sides are built
 // first and solved together (the factors are read once per block of columns,
 // not once per column).
 #include <Eigen/Dense>
