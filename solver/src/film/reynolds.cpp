@@ -1,5 +1,10 @@
 // Average-flow Reynolds solver: see egm/film.hpp for the equation and method
-// (docs/model.md §4), cavitation/ for the cavitation models (§5).
+// (docs/model.md §4), cavitation/ for the cavitation models (§5). Its parts:
+// discretization (finite volumes on the gap grid), kirchhoff_table (Psi(p)),
+// poiseuille_matrix and linear_solvers (the factorised system),
+// density_newton (where Picard on the density stalls), linear_responses (to
+// the squeeze and gap modes), film_outputs (fluxes, properties, gradients);
+// cavitation/jfo (JFO) and cavitation/swift_stieber.
 #include <Eigen/Dense>
 #include <malloc.h>
 
@@ -61,20 +66,20 @@ class ReynoldsSolve {
       : t0_(Clock::now()), pr_(pr), o_(o), modes_(modes), poiseuille_(D_, o) {}
 
   FilmSolution run() {
-    if (!set_up()) return std::move(S_);
-    initial_state();
+    if (!set_up()) return std::move(S_);  // checks, discretisation, boundary pressures
+    initial_state();                      // the Kirchhoff table, the density at the start
     const auto ts = Clock::now();
-    warm_ = warm_start();
+    warm_ = warm_start();                 // JFO from a previous solution, else the full film:
     if (!warm_ && !density_iteration()) return std::move(S_);
     theta_.assign(cells(), 1.0);
     if (converged_ && o_.cavitation == CavitationModel::MassConserving) {
-      FilmSolution restarted;
+      FilmSolution restarted;             // (a solve begun again: cold, or with a wider table)
       if (solve_cavitation(restarted)) return restarted;
     }
     if (wants_responses() && converged_ && !responses_done_) full_film_responses();
     if (responses_failed_) return std::move(S_);
     sum().solve_time_in_seconds = seconds_since(ts);
-    outputs();
+    outputs();                            // cavitation index, fluxes, properties, status
     return std::move(S_);
   }
 
