@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "egm/anderson.hpp"
 #include "egm/design.hpp"
 #include "egm/gap.hpp"
 #include "egm/gear.hpp"
@@ -86,30 +87,6 @@ class DeformationModel {
   GearInfluence gear_;
   std::optional<BushingInfluence> solid_;
   Eigen::VectorXd back_load_pa_per_pa_hp_, back_load_pa_per_pa_lp_;  // back panels inside the balance areas
-};
-
-// Anderson acceleration (Walker & Ni 2011; the IQN-ILS of partitioned
-// fluid-structure coupling) of an EHD fixed point u <- D(p(u)): from the last
-// `depth` iterates x_i and residuals f_i = D(p(x_i)) - x_i, the next iterate
-// is x + b f - (dX + b dF) gamma, gamma the least-squares solution of
-// dF gamma ~ f (b the relaxation: the plain relaxed update while there is no
-// history). A history whose residual differences are (nearly) collinear is
-// dropped and started again from the current iterate; an update more than
-// max_extrapolation times the residual's max norm from x is not trusted (the
-// relaxed one is taken). The map must be a function of u alone.
-class AndersonAccelerator {
- public:
-  AndersonAccelerator(int depth, double relaxation, double max_extrapolation)
-      : depth_(depth), b_(relaxation), max_extrapolation_(max_extrapolation) {}
-  // The next iterate from the current one x and its residual f (same size; a
-  // change of size restarts the history).
-  Eigen::VectorXd next(const Eigen::VectorXd& x, const Eigen::VectorXd& f);
-  void reset() { x_.clear(), f_.clear(); }
-
- private:
-  int depth_;
-  double b_, max_extrapolation_;
-  std::vector<Eigen::VectorXd> x_, f_;  // oldest first
 };
 
 }  // namespace egm
