@@ -15,118 +15,6 @@ constexpr double kMaxExtrapolation = 10.0;
 constexpr int kRetreats = 6;
 }  // namespace
 
-FilmProblem make_gap_film_problem(const Design& d, const GearPair& pair, const GapGrid& gg,
-                                  const BoundaryPressures& bp, const BushingState& s,
-                                  const OperatingCondition& op) {
-  const StructuredGrid& G = gg.grid;
-  FilmProblem pr;
-  pr.grid = &gg.grid;
-  pr.cell_patch = gg.cell_patch;
-  pr.boundary_fraction = gg.boundary_fraction;
-  pr.edge_xi_lo.assign(G.n_eta, GapGrid::kDrain);  // bore
-  pr.edge_xi_hi.assign(G.n_eta, GapGrid::kTip);    // tooth tips (only where the outer cell is film)
-  pr.patch_pressure_pa = bp.patch_pa;
-  pr.edge_xi_hi_pressure_pa = bp.tip_face_pa;
-  film_thickness(d, pair, gg, s, op.speed_rad_per_s, pr.h_m, pr.dhdt_m_per_s);
-  const double wg = pair.angular_velocity(gg.gear, op.speed_rad_per_s);
-  pr.u_xi_m_per_s.assign(G.cells(), 0.0);
-  pr.u_eta_m_per_s.resize(G.cells());
-  for (int j = 0; j < G.n_eta; ++j)
-    for (int i = 0; i < G.n_xi(); ++i) pr.u_eta_m_per_s[G.index(i, j)] = wg * G.xi_c(i);
-  pr.fluid = d.fluid;
-  pr.temperature_k = op.temperature_k;
-  pr.sigma1_m = d.gears.roughness_rq_m;
-  pr.sigma2_m = d.bushing.roughness_rq_m;
-  return pr;
-}
-
-bool summarize_gear_gap(const GearPair& pair, const OperatingCondition& op, const FilmOptions& fo, GearGapResult& G) {
-  const GapGrid& gg = *G.gap;
-  if (G.film.p_pa.empty() || G.film.patch_mass_flow_kg_per_s.empty()) return false;
-  G.shear = film_shear(G.problem, G.film, fo);
-  const StructuredGrid& SG = gg.grid;
-  G.patches.clear();
-  G.leakage_power_w = 0;
-  for (std::size_t k = 0; k < gg.patches.size(); ++k) {
-    PatchFlow pf;
-    pf.name = gg.patches[k].name;
-    pf.pressure_pa = G.problem.patch_pressure_pa[k];
-    pf.volume_flow_m3_per_s = G.film.patch_volume_flow_m3_per_s[k];
-    pf.mass_flow_kg_per_s = G.film.patch_mass_flow_kg_per_s[k];
-    G.leakage_power_w -= G.film.patch_pressure_flow_w[k];
-    G.patches.push_back(pf);
-  }
-  G.face_grid_leakage_power_w = G.leakage_power_w;
-  G.zoom = ZoomResult{};
-  G.drain_leakage_m3_per_s = G.patches[GapGrid::kDrain].volume_flow_m3_per_s;  // out of the gap into the bore
-  // torque resisting the rotation: -sign(w_g) sum r tau_theta dA
-  const double wg = pair.angular_velocity(gg.gear, op.speed_rad_per_s);
-  double t = 0;
-  for (int c = 0; c < SG.cells(); ++c)
-    if (G.problem.cell_patch[c] == kFilmCell) t += SG.xi_c(c % SG.n_xi()) * G.shear.tau_eta_pa[c] * G.problem.film_area(c);
-  G.torque_nm = -(wg > 0 ? 1.0 : -1.0) * t;
-  G.shear_power_w = G.shear.power_loss_w;
-  const FilmForce ff = film_force(G.problem, G.film, op.case_pressure_pa);
-  G.film_force_n = ff.force_n;
-  G.film_force_point_m = gg.to_bushing({ff.x_m, ff.y_m});
-  G.net_mass_error_kg_per_s = G.film.net_mass_error_kg_per_s;
-  return true;
-}
-
-void refine_leakage_power(const Design& d, const GearPair& pair, const OperatingCondition& op, const FilmOptions& fo,
-                          const ZoomOptions& zo, GearGapResult& G) {
-  if (!zo.enabled || !G.gap || G.film.p_pa.empty()) return;
-  G.zoom = zoom_leakage_power(d, pair, *G.gap, G.problem, G.film, fo, op.speed_rad_per_s, zo);
-  if (G.zoom.ok) G.leakage_power_w = G.zoom.leakage_power_w;
-
-}
-
-void combine_gears(FixedGapResult& R) {
-  R.drain_leakage_m3_per_s = R.leakage_power_w = R.shear_power_w = R.torque_nm = R.film_force_n = 0;
-  double mass_net = 0, drain_mass = 0, fx = 0, fy = 0, film_area = 0, cav_area = 0;
-  for (const GearGapResult& G : R.gears) {
-    if (!G.gap || G.patches.empty()) continue;
-    const StructuredGrid& SG = G.gap->grid;
-    for (int c = 0; c < SG.cells(); ++c)
-      if (G.problem.cell_patch[c] == kFilmCell) {
-        film_area += G.problem.film_area(c);
-        if (!G.film.cavitated.empty() && G.film.cavitated[c]) cav_area += G.problem.film_area(c);
-      }
-    R.drain_leakage_m3_per_s += G.drain_leakage_m3_per_s;
-    R.leakage_power_w += G.leakage_power_w;
-    R.shear_power_w += G.shear_power_w;
-    R.torque_nm += G.torque_nm;
-    R.film_force_n += G.film_force_n;
-    fx += G.film_force_n * G.film_force_point_m.x;
-    fy += G.film_force_n * G.film_force_point_m.y;
-    mass_net += G.net_mass_error_kg_per_s;
-    drain_mass += G.film.patch_mass_flow_kg_per_s[GapGrid::kDrain];
-  }
-  R.cavitated_area_fraction = film_area > 0 ? cav_area / film_area : 0;
-  if (R.film_force_n != 0) R.film_force_point_m = {fx / R.film_force_n, fy / R.film_force_n};
-  R.net_flow_error = drain_mass != 0 ? std::abs(mass_net / drain_mass) : std::numeric_limits<double>::infinity();
-}
-
-std::unique_ptr<ContactLaw> design_contact_law(const Design& d) {
-  const double sig = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);
-  if (!(sig > 0)) return nullptr;
-  ContactParams cp;
-  cp.model = d.contact.model;
-  cp.sigma_m = sig;
-  cp.eta_beta_sigma = d.contact.eta_beta_sigma;
-  cp.sigma_over_beta = d.contact.sigma_over_beta;
-  const Material& m1 = d.gears.material;
-  const Material& m2 = d.bushing.materials.back().material;  // the face layer if there is one
-  cp.composite_modulus_pa = 1.0 / ((1 - m1.poisson_ratio * m1.poisson_ratio) / m1.youngs_modulus_pa +
-                                   (1 - m2.poisson_ratio * m2.poisson_ratio) / m2.youngs_modulus_pa);
-  const Material& soft = m1.hardness_pa < m2.hardness_pa ? m1 : m2;
-  cp.hardness_pa = soft.hardness_pa;
-  cp.poisson_ratio = soft.poisson_ratio;
-  cp.table_path = d.contact.table_path;
-  cp.table = d.contact.table;
-  return make_contact_law(cp);
-}
-
 namespace {
 // Asperity contact over a gear's film cells at its current gap.
 ContactField gear_contact(const Design& d, const GearGapResult& G, const ContactLaw& law) {
@@ -141,7 +29,6 @@ ContactField gear_contact(const Design& d, const GearGapResult& G, const Contact
                        d.contact.friction_coefficient);
 }
 }  // namespace
-
 
 FixedGapResult evaluate_fixed_gap(const Design& d, const OperatingCondition& op, const BushingState& s,
                                   double phi, const FixedGapOptions& opt) {
