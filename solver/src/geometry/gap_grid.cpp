@@ -1,3 +1,6 @@
+// The gap grid of one gear at one shaft angle (egm/gap.hpp, docs/model.md §1):
+// the cells' labels (film or a Dirichlet patch) by GapClassifier, the located
+// boundary between labels (cut cells) and the film load areas.
 #include "egm/gap.hpp"
 
 #include <algorithm>
@@ -10,6 +13,7 @@ namespace egm {
 int GapGrid::film_cells() const {
   return static_cast<int>(std::count(cell_patch.begin(), cell_patch.end(), kFilm));
 }
+
 
 double GapGrid::area_of(int label) const {
   double a = 0;
@@ -26,6 +30,7 @@ double GapGrid::cut_strip_area(int c, int side) const {
   const double f = boundary_fraction[4 * static_cast<std::size_t>(c) + side];
   return std::isnan(f) ? 0.0 : egm::cut_strip_area(grid, c, side, f);
 }
+
 GapClassifier::GapClassifier(const Design& d, const GearPair& pair, const GapGrid& gg)
     : g_(pair.gear()), gg_(gg), grooves_(d.bushing.grooves), outline_(d.bushing.outline_m) {
   // the grooves' bounding boxes: most points lie outside them, and the
@@ -227,151 +232,6 @@ GapGrid build_gap_subgrid(const Design& d, const GearPair& pair, int gear, doubl
   const GapClassifier classify(d, pair, gg);
   label_cells(pair, classify, gg);
   return gg;
-}
-
-double tooth_space_pressure(const Design& d, const GearPair& pair, int gear, double phi, int k,
-                            int mask, const OperatingCondition& op) {
-  const ToothSpacePressureModel& m = d.tooth_space_pressure;
-  const double theta = (2 * k + 1) * kPi / pair.gear().teeth();
-  const double psi = pair.travel_angle(gear, phi, theta);
-  const double pin = op.inlet_pressure_pa, pout = op.outlet_pressure_pa;
-  if (m.kind == ToothSpacePressureModel::Kind::Table) {
-    const auto& a = m.table_angle_rad;
-    const auto& v = m.table_p_norm;
-    double pn;
-    if (psi <= a.front()) pn = v.front();
-    else if (psi >= a.back()) pn = v.back();
-    else {
-      const auto it = std::upper_bound(a.begin(), a.end(), psi);
-      const std::size_t i = static_cast<std::size_t>(it - a.begin());
-      const double w = (psi - a[i - 1]) / (a[i] - a[i - 1]);
-      pn = v[i - 1] + w * (v[i] - v[i - 1]);
-    }
-    return pin + pn * (pout - pin);
-  }
-  const bool in_mesh = psi < m.mesh_half_angle_rad || psi > 2 * kPi - m.mesh_half_angle_rad;
-  if (in_mesh) {
-    // Within half a pitch of the line of centres the space is the trapped
-    // volume: its pressure passes linearly from HP to LP as it crosses (a
-    // continuous stand-in for the trapped-volume pressure of a lumped model;
-    // a jump here would make the period averages converge only at first
-    // order in the angular step).
-    const double half_pitch = kPi / pair.gear().teeth();
-    const double rel = wrap_pi(psi);  // (-pi, pi], 0 on the line of centres
-    if (std::abs(rel) < half_pitch) return pout + (pin - pout) * (0.5 + 0.5 * rel / half_pitch);
-    if (mask & 1) return pout;   // connected to the HP relief groove
-    if (mask & 2) return pin;    // connected to the LP relief groove
-    return psi > kPi ? pout : pin;  // trapped: the pressure of the side it came from
-  }
-  if (psi <= m.seal_start_rad) return pin;
-  if (psi >= m.seal_end_rad) return pout;
-  return pin + (pout - pin) * (psi - m.seal_start_rad) / (m.seal_end_rad - m.seal_start_rad);
-}
-
-double tip_pressure(const GearPair& pair, const std::vector<double>& space_pa, double theta) {
-  const int z = pair.gear().teeth();
-  const double pitch = 2 * kPi / z;
-  const double half = pair.gear().half_thickness_angle(pair.gear().tip_radius());
-  const double t = wrap_2pi(theta);
-  const int tooth = static_cast<int>(std::lround(t / pitch)) % z;
-  const double rel = wrap_pi(t - tooth * pitch);  // in [-half, half] on the tip
-  const double w = std::clamp((rel + half) / (2 * half), 0.0, 1.0);
-  const double p_before = space_pa[(tooth - 1 + z) % z], p_after = space_pa[tooth];
-  return p_before + w * (p_after - p_before);
-}
-
-BoundaryPressures boundary_pressures(const Design& d, const GearPair& pair, const GapGrid& gg,
-                                     const OperatingCondition& op) {
-  BoundaryPressures bp;
-  bp.patch_pa.assign(gg.patches.size(), op.case_pressure_pa);
-  const int z = gg.teeth;
-  std::vector<double> space(z);
-  for (int k = 0; k < z; ++k) {
-    space[k] = tooth_space_pressure(d, pair, gg.gear, gg.phi_rad, k, gg.space_groove_mask[k], op);
-    bp.patch_pa[gg.space_patch(k)] = space[k];
-  }
-  for (std::size_t g = 0; g < d.bushing.grooves.size(); ++g)
-    bp.patch_pa[gg.groove_patch(static_cast<int>(g))] =
-        d.bushing.grooves[g].kind == GrooveKind::HP ? op.outlet_pressure_pa : op.inlet_pressure_pa;
-  bp.patch_pa[GapGrid::kDrain] = op.case_pressure_pa;
-  bp.patch_pa[gg.uncovered_patch()] = op.case_pressure_pa;
-  // Tip: linear in theta across tooth k's tip, from space k-1 (at theta_k - psi_R) to space k.
-  const StructuredGrid& G = gg.grid;
-  const int io = G.n_xi() - 1;
-  bp.tip_face_pa.assign(G.n_eta, std::numeric_limits<double>::quiet_NaN());
-  double sum = 0;
-  int n = 0;
-  for (int j = 0; j < G.n_eta; ++j) {
-    if (gg.cell_patch[G.index(io, j)] != GapGrid::kFilm) continue;
-    bp.tip_face_pa[j] = tip_pressure(pair, space, G.eta_c(j));
-    sum += bp.tip_face_pa[j];
-    ++n;
-  }
-  bp.patch_pa[GapGrid::kTip] = n ? sum / n : op.case_pressure_pa;  // nominal (mean) tip pressure
-  return bp;
-}
-
-double rigid_gap(const BushingState& s, double d, double R, Vec2 p) {
-  return p.x * (2 * s.h2_m - s.h1_m - s.h0_m) / (2 * (d + R)) + p.y * (s.h1_m - s.h0_m) / (2 * R) +
-         0.5 * (s.h0_m + s.h1_m);
-}
-
-double rigid_gap_rate(const BushingState& s, double d, double R, Vec2 p) {
-  return p.x * (2 * s.dh2_m_per_s - s.dh1_m_per_s - s.dh0_m_per_s) / (2 * (d + R)) +
-         p.y * (s.dh1_m_per_s - s.dh0_m_per_s) / (2 * R) + 0.5 * (s.dh0_m_per_s + s.dh1_m_per_s);
-}
-
-namespace {
-// Position within the pitch sector, 0 at the trailing edge, 1 at the leading edge.
-double sector_fraction(const GearPair& pair, int gear, double theta) {
-  const double pitch = 2 * kPi / pair.gear().teeth();
-  const double dir = pair.angular_velocity(gear, 1.0) > 0 ? 1.0 : -1.0;
-  double rel = std::fmod(wrap_2pi(theta) + 0.5 * pitch, pitch) - 0.5 * pitch;  // [-pitch/2, pitch/2)
-  return 0.5 + dir * rel / pitch;
-}
-bool shaped(const Design& d, int gear) { return gear == 0 ? d.shaping.on_drive : d.shaping.on_driven; }
-}  // namespace
-
-double shaping_depth(const Design& d, const GearPair& pair, int gear, double theta) {
-  const Shaping& sh = d.shaping;
-  if (!shaped(d, gear) || sh.wedge_depth_m <= 0) return 0;
-  const double s = sector_fraction(pair, gear, theta);
-  if (s <= sh.step_fraction) return 0;
-  return sh.wedge_depth_m * (s - sh.step_fraction) / (1 - sh.step_fraction);
-}
-
-double shaping_slope(const Design& d, const GearPair& pair, int gear, double theta) {
-  const Shaping& sh = d.shaping;
-  if (!shaped(d, gear) || sh.wedge_depth_m <= 0) return 0;
-  const double s = sector_fraction(pair, gear, theta);
-  if (s <= sh.step_fraction) return 0;
-  const double pitch = 2 * kPi / pair.gear().teeth();
-  const double dir = pair.angular_velocity(gear, 1.0) > 0 ? 1.0 : -1.0;
-  return dir * sh.wedge_depth_m / ((1 - sh.step_fraction) * pitch);
-}
-
-void film_thickness(const Design& d, const GearPair& pair, const GapGrid& gg, const BushingState& s,
-                    double omega, std::vector<double>& h, std::vector<double>& dhdt) {
-  const StructuredGrid& G = gg.grid;
-  const double dist = pair.centre_distance(), R = pair.gear().tip_radius();
-  const double wg = pair.angular_velocity(gg.gear, omega);
-  h.resize(G.cells());
-  dhdt.resize(G.cells());
-  for (int j = 0; j < G.n_eta; ++j) {
-    const double t = G.eta_c(j);
-    const double hs = shaping_depth(d, pair, gg.gear, t);
-    // Shaping moving past a bushing point: -omega_g dh_s/dtheta, as a difference
-    // across the cell so that the jump between sectors is carried too.
-    const double dt = G.d_eta();
-    const double hs_dt = -wg * (shaping_depth(d, pair, gg.gear, t + 0.5 * dt) -
-                                shaping_depth(d, pair, gg.gear, t - 0.5 * dt)) / dt;
-    for (int i = 0; i < G.n_xi(); ++i) {
-      const int idx = G.index(i, j);
-      const Vec2 p = gg.centre_bushing_m[idx];
-      h[idx] = rigid_gap(s, dist, R, p) + hs;
-      dhdt[idx] = rigid_gap_rate(s, dist, R, p) + hs_dt;
-    }
-  }
 }
 
 }  // namespace egm
