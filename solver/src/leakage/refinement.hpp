@@ -34,6 +34,17 @@ struct Context {
 // Dirichlet values that differ and film, grown by the margin, as boxes.
 std::vector<ZoomZone> find_zones(const Context& X, const Level& L);
 
+// Zone z's gap grid: its level cells each `factor` x `factor` fine cells,
+// labelled at that resolution (build_gap_subgrid).
+GapGrid zone_gap_grid(const Context& X, const Level& L, const ZoomZone& z);
+// The fine film problem of zone z of level L on its gap grid `fine_gap`: the
+// level's h and dh/dt less the shaping (smooth) interpolated bilinearly, the
+// shaping exact, the level's pressures on the box's edges.
+FilmProblem zone_problem(const Context& X, const Level& L, const ZoomZone& z, const GapGrid& fine_gap);
+// The film cells on zone z's edges that level L has cavitated (JFO): there
+// the fine solve's Dirichlet faces let in full film (theta = 1).
+int cavitated_edge_cells(const Level& L, const ZoomZone& z);
+
 // The cells of the zones, as a mask over the grid.
 std::vector<char> zone_mask(const StructuredGrid& G, const std::vector<ZoomZone>& zones);
 

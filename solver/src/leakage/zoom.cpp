@@ -24,173 +24,14 @@ namespace zoom {
 
 namespace {
 
-double shape_rate(const Design& d, const GearPair& pair, int gear, double wg, double t, double dt) {
-  return -wg * (shaping_depth(d, pair, gear, t + 0.5 * dt) - shaping_depth(d, pair, gear, t - 0.5 * dt)) / dt;
-}
-
 double refined_correction(const Context& X, const Level& L);
 
 // The fine problem of one zone of level L, solved; returns its terms (with
 // its own zones refined) less the level's terms inside the zone.
 double zone_correction(const Context& X, const Level& L, const ZoomZone& z) {
-  const GapGrid& gg = L.gg;
-  const FilmProblem& pr = L.pr;
-  const FilmSolution& sol = L.sol;
-  const StructuredGrid& G = gg.grid;
-  const int nx = G.n_xi(), ny = G.n_eta, f = X.zo.factor, gear = gg.gear;
-  const bool per = G.periodic_eta;
-  auto row = [&](int j) { return per ? ((j % ny) + ny) % ny : std::clamp(j, 0, ny - 1); };
-  const int mi = z.i1 - z.i0 + 1;
-  const double t0 = G.eta0 + z.j0 * G.d_eta();
-  const StructuredGrid sub = StructuredGrid::polar(G.xi_faces[z.i0], G.xi_faces[z.i1 + 1], mi * f, t0,
-                                                   t0 + z.nj * G.d_eta(), z.nj * f, false);
-  const GapGrid fg = build_gap_subgrid(X.d, X.pair, gear, gg.phi_rad, sub);
-  const StructuredGrid& F = fg.grid;
-  // the level's h and dh/dt less the shaping (the rigid plane and the
-  // deformation: smooth), interpolated bilinearly; the shaping (steps) exact
-  auto smooth = [&](int c, bool rate) {
-    const int j = c / nx;
-    const double t = G.eta_c(j);
-    return rate ? (pr.dhdt_m_per_s.empty() ? 0.0 : pr.dhdt_m_per_s[c]) - shape_rate(X.d, X.pair, gear, X.wg, t, G.d_eta())
-                : pr.h_m[c] - shaping_depth(X.d, X.pair, gear, t);
-  };
-  auto interp = [&](bool rate, double r, double t) {
-    int i = 0;
-    while (i < nx - 2 && G.xi_c(i + 1) <= r) ++i;
-    const int i1 = std::min(i + 1, nx - 1);
-    const double wr = i1 > i ? (r - G.xi_c(i)) / (G.xi_c(i1) - G.xi_c(i)) : 0.0;  // linear past the end cells
-    const double y = (t - G.eta_c(0)) / G.d_eta();
-    int ja = static_cast<int>(std::floor(y));
-    double wt = y - ja;
-    int jb = ja + 1;
-    if (per) {
-      ja = row(ja);
-      jb = row(jb);
-    } else if (ny == 1) {
-      ja = jb = 0;
-      wt = 0;
-    } else {  // linear past the end rows
-      ja = std::clamp(ja, 0, ny - 2);
-      jb = ja + 1;
-      wt = y - ja;
-    }
-    auto at = [&](int ii, int jj) { return smooth(G.index(ii, jj), rate); };
-    return (1 - wt) * ((1 - wr) * at(i, ja) + wr * at(i1, ja)) + wt * ((1 - wr) * at(i, jb) + wr * at(i1, jb));
-  };
-  // the level's pressure at the face of cell a across side s: linear
-  // between the centres, the patch's value from the located boundary on; on
-  // the level's own domain edge, its Dirichlet value
-  auto face_pressure = [&](int a, int s) {
-    const int b = G.neighbour(a, s);
-    if (b < 0) {
-      const double pe = edge_pressure(pr, a, s);
-      return std::isnan(pe) ? sol.p_pa[a] : pe;
-    }
-    const int la = pr.cell_patch[a], lb = pr.cell_patch[b];
-    const double pa = sol.p_pa[a], pb = sol.p_pa[b];
-    if (la == kFilmCell && lb >= 0) {
-      const double fr = gg.boundary_fraction[4 * static_cast<std::size_t>(a) + s];
-      return std::isnan(fr) || fr < 0.5 ? pb : pa + 0.5 / fr * (pb - pa);
-    }
-    if (la >= 0 && lb == kFilmCell) {
-      const double fr = gg.boundary_fraction[4 * static_cast<std::size_t>(b) + (s ^ 1)];
-      return std::isnan(fr) || fr < 0.5 ? pa : pb + 0.5 / fr * (pa - pb);
-    }
-    return 0.5 * (pa + pb);
-  };
-  // a cavity of the level's film on the box's edge: the fine solve's
-  // Dirichlet faces there let in full film (theta = 1); counted
-  if (!sol.theta.empty())
-    for (int jj = 0; jj < z.nj; ++jj)
-      for (int i = z.i0; i <= z.i1; ++i) {
-        if (jj != 0 && jj != z.nj - 1 && i != z.i0 && i != z.i1) continue;
-        const int c = G.index(i, row(z.j0 + jj));
-        if (pr.cell_patch[c] == kFilmCell && sol.theta[c] < 1 - 1e-12) ++X.R->cavitated_edge_cells;
-      }
-  FilmProblem fp;
-  fp.grid = &F;
-  fp.cell_patch = fg.cell_patch;
-  fp.boundary_fraction = fg.boundary_fraction;
-  fp.patch_pressure_pa = pr.patch_pressure_pa;
-  // The box's edges: the drain and the tips where the box reaches them (its
-  // level's edge there is one of them), elsewhere one Dirichlet patch per fine
-  // face at the level's pressure, linear along the edge between the level's
-  // face midpoints.
-  auto virtual_patch = [&](double p) {
-    fp.patch_pressure_pa.push_back(p);
-    return static_cast<int>(fp.patch_pressure_pa.size()) - 1;
-  };
-  auto along = [&](int k, auto value_at) {  // fine face k along an edge of f-subdivided level faces
-    const int kc = k / f;
-    const double u = (k % f + 0.5) / f - 0.5;  // (-0.5, 0.5) from the level face's midpoint
-    const double v0 = value_at(kc);
-    const double v1 = value_at(u >= 0 ? kc + 1 : kc - 1);
-    return v0 + std::abs(u) * (v1 - v0);
-  };
-  auto real_edge = [&](int patch) { return patch == GapGrid::kDrain || patch == GapGrid::kTip; };
-  fp.edge_xi_lo.resize(F.n_eta);
-  fp.edge_xi_hi.resize(F.n_eta);
-  fp.edge_xi_hi_pressure_pa.assign(F.n_eta, std::numeric_limits<double>::quiet_NaN());
-  for (int jf = 0; jf < F.n_eta; ++jf) {
-    const int jc = row(z.j0 + jf / f);
-    auto row_face = [&](int i, int s) { return [&, i, s](int kc) { return face_pressure(G.index(i, row(z.j0 + kc)), s); }; };
-    const int lo_edge = z.i0 == 0 ? pr.edge_xi_lo[jc] : -1;
-    fp.edge_xi_lo[jf] = real_edge(lo_edge) ? lo_edge : virtual_patch(along(jf, row_face(z.i0, 0)));
-    const int hi_edge = z.i1 == nx - 1 ? pr.edge_xi_hi[jc] : -1;
-    if (real_edge(hi_edge)) {
-      fp.edge_xi_hi[jf] = hi_edge;
-      if (hi_edge == GapGrid::kTip && fp.cell_patch[F.index(F.n_xi() - 1, jf)] == kFilmCell)
-        fp.edge_xi_hi_pressure_pa[jf] = tip_pressure(X.pair, X.space_pa, F.eta_c(jf));
-    } else {
-      fp.edge_xi_hi[jf] = virtual_patch(along(jf, row_face(z.i1, 1)));
-    }
-  }
-  fp.edge_eta_lo.resize(F.n_xi());
-  fp.edge_eta_hi.resize(F.n_xi());
-  for (int if_ = 0; if_ < F.n_xi(); ++if_) {
-    auto col_face = [&](int j, int s) {
-      return [&, j, s](int kc) { return face_pressure(G.index(std::clamp(z.i0 + kc, 0, nx - 1), j), s); };
-    };
-    fp.edge_eta_lo[if_] = virtual_patch(along(if_, col_face(z.j0, 2)));
-    fp.edge_eta_hi[if_] = virtual_patch(along(if_, col_face(row(z.j0 + z.nj - 1), 3)));
-  }
-  const int n = F.cells();
-  fp.h_m.resize(n);
-  fp.dhdt_m_per_s.resize(n);
-  fp.u_xi_m_per_s.assign(n, 0.0);
-  fp.u_eta_m_per_s.resize(n);
-  const bool thermal = pr.temperature_k_cell.size() == static_cast<std::size_t>(G.cells());
-  if (thermal) fp.temperature_k_cell.resize(n);
-  for (int jf = 0; jf < F.n_eta; ++jf) {
-    const double t = F.eta_c(jf);
-    const double hs = shaping_depth(X.d, X.pair, gear, t), rs = shape_rate(X.d, X.pair, gear, X.wg, t, F.d_eta());
-    const int jc = row(z.j0 + jf / f);
-    for (int if_ = 0; if_ < F.n_xi(); ++if_) {
-      const int c = F.index(if_, jf);
-      const double r = F.xi_c(if_);
-      fp.h_m[c] = interp(false, r, t) + hs;
-      fp.dhdt_m_per_s[c] = interp(true, r, t) + rs;
-      fp.u_eta_m_per_s[c] = X.wg * r;
-      if (thermal) {  // the parent cell's temperature; a patch parent's: its film neighbours' mean
-        const int pc = G.index(z.i0 + if_ / f, jc);
-        double T = pr.temperature_k_cell[pc];
-        if (pr.cell_patch[pc] != kFilmCell) {
-          double sum = 0;
-          int cnt = 0;
-          for (int s = 0; s < 4; ++s) {
-            const int nb = G.neighbour(pc, s);
-            if (nb >= 0 && pr.cell_patch[nb] == kFilmCell) { sum += pr.temperature_k_cell[nb]; ++cnt; }
-          }
-          T = cnt ? sum / cnt : pr.temperature_k;
-        }
-        fp.temperature_k_cell[c] = T;
-      }
-    }
-  }
-  fp.fluid = pr.fluid;
-  fp.temperature_k = pr.temperature_k;
-  fp.sigma1_m = pr.sigma1_m;
-  fp.sigma2_m = pr.sigma2_m;
+  const GapGrid fine_gap = zone_gap_grid(X, L, z);
+  X.R->cavitated_edge_cells += cavitated_edge_cells(L, z);
+  const FilmProblem fp = zone_problem(X, L, z, fine_gap);
   const FilmSolution fs = solve_film(fp, X.fo);
   if (!fs.summary.ok()) {
     X.R->ok = false;
@@ -200,9 +41,9 @@ double zone_correction(const Context& X, const Level& L, const ZoomZone& z) {
   X.R->fine_cells += fs.summary.unknowns;
   X.R->levels = std::max(X.R->levels, L.depth + 1);
   ++X.R->fine_solves;
-  const Level fine{fg, fp, fs, L.depth + 1};
+  const Level fine{fine_gap, fp, fs, L.depth + 1};
   const double fine_terms = local_power(fp, fs, {}) + refined_correction(X, fine);
-  return fine_terms - local_power(pr, sol, zone_mask(G, {z}));
+  return fine_terms - local_power(L.pr, L.sol, zone_mask(L.gg.grid, {z}));
 }
 
 // The correction of level L's leakage power terms by its zones' refinement
