@@ -54,7 +54,7 @@ struct ThermalOptions {
   double bushing_conduction_length_m = std::numeric_limits<double>::quiet_NaN();
   double gear_conduction_length_m = std::numeric_limits<double>::quiet_NaN();
   bool inplane_conduction = true;       // k h grad T between film cells
-  // Relative residual of the iterative (BiCGSTAB / ILUT) energy solve, of ||rhs||;
+  // Relative residual of the iterative (BiCGSTAB, Jacobi-preconditioned) energy solve, of ||rhs||;
   // UMFPACK is the fallback when it does not converge.
   double iterative_tolerance = 1e-13;
   bool IsValid(std::string* error) const;
@@ -94,7 +94,7 @@ struct ThermalSolution {
   double generated_w() const { return viscous_heat_w + contact_heat_w; }
 };
 
-// Fluid thermal properties (constants per fluid, documented in thermal.cpp).
+// Fluid thermal properties (constants per fluid, documented in thermal/fluid_properties.cpp).
 double fluid_specific_heat_j_per_kgk(const Fluid& f);
 double fluid_thermal_conductivity_w_per_mk(const Fluid& f);
 

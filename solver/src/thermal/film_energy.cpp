@@ -15,32 +15,6 @@
 
 namespace egm {
 
-// Thermal properties, held constant (their change over 20-150 C is ~10-20 %,
-// below the uncertainty of the lumped solid law):
-//  ISO VG46 mineral oil: c_p 1900 J/(kg K), k 0.13 W/(m K) (typical mineral
-//    oil values near 50 C, e.g. Incropera Table A.8 engine oil 1.9-2.0 kJ/kg K, 0.14 W/m K);
-//  water: 4180, 0.64 (IAPWS near 50 C);
-//  Jet A: 2010, 0.115 (CRC jet fuel handbook, ~40 C).
-double fluid_specific_heat_j_per_kgk(const Fluid& f) {
-  switch (f.kind) {
-    case FluidKind::IsoVG46: return 1900.0;
-    case FluidKind::Water: return 4180.0;
-    case FluidKind::JetA: return 2010.0;
-    case FluidKind::Constant: return f.constant_specific_heat_j_per_kgk;
-  }
-  return 2000.0;
-}
-
-double fluid_thermal_conductivity_w_per_mk(const Fluid& f) {
-  switch (f.kind) {
-    case FluidKind::IsoVG46: return 0.13;
-    case FluidKind::Water: return 0.64;
-    case FluidKind::JetA: return 0.115;
-    case FluidKind::Constant: return f.constant_thermal_conductivity_w_per_mk;
-  }
-  return 0.13;
-}
-
 bool ThermalOptions::IsValid(std::string* e) const {
   auto bad = [&](const char* m) { if (e) *e = m; return false; };
   if (!std::isnan(bushing_conduction_length_m) && !(bushing_conduction_length_m > 0))
@@ -255,30 +229,6 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
   T.status = SolveStatus::Converged;
   T.wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return T;
-}
-
-ThermalProblem make_gap_thermal_problem(const Design& d, const OperatingCondition& op, const FilmProblem& pr,
-                                        const FilmSolution& sol, const FilmOptions& fo,
-                                        const std::vector<double>* contact_heat, const ThermalOptions& o) {
-  ThermalProblem tp;
-  tp.film = &pr;
-  tp.solution = &sol;
-  tp.flow_factors = fo.flow_factors;
-  tp.h_floor_m = fo.h_floor_m;
-  tp.h_floor_sigma_fraction = fo.h_floor_sigma_fraction;
-  if (contact_heat) tp.contact_heat_w_per_m2 = *contact_heat;
-  const double Tcase = op.case_temperature();
-  tp.patch_temperature_k.assign(pr.patch_pressure_pa.size(), op.temperature_k);
-  if (!tp.patch_temperature_k.empty()) tp.patch_temperature_k[0] = Tcase;  // GapGrid::kDrain
-  tp.bushing_temperature_k = tp.gear_temperature_k = Tcase;
-  tp.reference_temperature_k = op.temperature_k;
-  const double Lb = std::isnan(o.bushing_conduction_length_m) ? d.bushing.thickness_m : o.bushing_conduction_length_m;
-  const double Lg = std::isnan(o.gear_conduction_length_m) ? d.gears.module_m : o.gear_conduction_length_m;
-  const double kb = d.bushing.materials.empty() ? 0.0 : d.bushing.materials.back().material.thermal_conductivity_w_per_mk;
-  const double kg = d.gears.material.thermal_conductivity_w_per_mk;
-  tp.bushing_conductance_w_per_m2k = Lb > 0 ? kb / Lb : 0.0;
-  tp.gear_conductance_w_per_m2k = Lg > 0 ? kg / Lg : 0.0;
-  return tp;
 }
 
 }  // namespace egm
