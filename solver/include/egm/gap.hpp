@@ -56,7 +56,7 @@ struct GapGrid {
   // areas (cut_strip_area) place the boundary only on the lines between cell
   // centres -- their film area is off by 0.1-0.2 % (1-2 mm^2 for Case 1B),
   // with a sign that changes with the grid, and that strip at tooth-space
-  // pressure was counted twice or not at all.
+  // pressure would be counted twice or not at all.
   std::vector<double> film_load_area_m2;
   std::vector<Vec2> film_load_centre_bushing_m;
   // For each tooth space k: bit 1 = touches an HP groove, bit 2 = an LP groove.

@@ -1,6 +1,6 @@
 // The fixed-gap evaluation (egm/fixed_gap.hpp): both gears' films at a given
 // bushing state, with the EHD fixed point (docs/model.md §9, §11) and the
-// thermal fixed point (§10) around it when they are on.
+// thermal fixed point (docs/model.md §10) around it when they are on.
 #include "egm/fixed_gap.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // The film problem of one gear's gap at a bushing state (egm/fixed_gap.hpp):
 // the gap grid's labels, the boundary pressures (docs/model.md §6), the film
-// thickness (§2) and the surface velocities (§4).
+// thickness (docs/model.md §2) and the surface velocities (docs/model.md §4).
 #include "egm/fixed_gap.hpp"
 
 namespace egm {

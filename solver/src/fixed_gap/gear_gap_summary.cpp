@@ -1,6 +1,6 @@
 // One gear's gap metrics from its solved film (egm/fixed_gap.hpp): patch
 // flows, leakage power (docs/model.md §7, refined at the mesh zones by the
-// zoom), torque, shear power and film force (§8).
+// zoom), torque, shear power and film force (docs/model.md §8).
 #include "egm/fixed_gap.hpp"
 
 namespace egm {

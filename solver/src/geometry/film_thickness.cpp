@@ -1,6 +1,6 @@
 // The film thickness of a gear's gap (egm/gap.hpp, docs/model.md §2): the
 // bushing's rigid plane through its three tracking points plus the gear
-// face's shaping (§1), and their rates.
+// face's shaping (docs/model.md §1), and their rates.
 #include <cmath>
 
 #include "egm/gap.hpp"

@@ -34,10 +34,10 @@ double GapGrid::cut_strip_area(int c, int side) const {
 GapClassifier::GapClassifier(const Design& d, const GearPair& pair, const GapGrid& gg)
     : g_(pair.gear()), gg_(gg), grooves_(d.bushing.grooves), outline_(d.bushing.outline_m) {
   // the grooves' bounding boxes: most points lie outside them, and the
-  // point-in-polygon test was most of the labelling's time
+  // point-in-polygon test is otherwise most of the labelling's time
   for (const Groove& gr : grooves_) gbox_.push_back(gr.polygon_m.bounds());
   // gear frame -> bushing frame with its rotation's cosine and sine taken
-  // once (they were a third of the labelling's time)
+  // once (per point they would be a third of the labelling's time)
   cf_ = std::cos(gg.frame_angle_rad);
   sf_ = std::sin(gg.frame_angle_rad);
 }

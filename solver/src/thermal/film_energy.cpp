@@ -1,5 +1,5 @@
-// Film energy equation: see egm/thermal.hpp for the equation, the boundary
-// conditions and the discrete energy balance.
+// The film energy equation (docs/model.md §10): see egm/thermal.hpp for the
+// equation, the boundary conditions and the discrete energy balance.
 #include "egm/thermal.hpp"
 
 #include <Eigen/IterativeLinearSolvers>
@@ -9,7 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
+#include <limits>
+#include <string>
+#include <utility>
 
 #include "egm/flow_factors.hpp"
 
