@@ -57,19 +57,37 @@ int GapClassifier::at(double r, double t, Vec2 pb, int* groove_kind_mask) const 
 }
 
 namespace {
-// GapGrid::film_load_area_m2 and film_load_centre_bushing_m from the film
-// test of a gear-frame point (r, t): film corners of each cell plus the
-// boundary's crossings of its edges (bisection) make the polygon of its film
-// part; its area (shoelace, scaled by the cell's exact polar area over its
-// corner polygon's) and centroid.
-template <class IsFilm, class ToBushing>
-void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
+// A gear-frame point (r, theta) in Cartesian coordinates.
+Vec2 polar_to_xy(std::array<double, 2> rt) { return Vec2{rt[0] * std::cos(rt[1]), rt[0] * std::sin(rt[1])}; }
+
+// A polygon's signed area (shoelace) and, if it is not zero, its centroid.
+void polygon_area_centroid(const std::vector<Vec2>& P, double* area, Vec2* centroid) {
+  double a = 0, cx = 0, cy = 0;
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    const Vec2 p = P[k], q = P[(k + 1) % P.size()];
+    const double cr = p.x * q.y - q.x * p.y;
+    a += cr;
+    cx += (p.x + q.x) * cr;
+    cy += (p.y + q.y) * cr;
+  }
+  *area = 0.5 * a;
+  if (a != 0) *centroid = Vec2{cx / (3 * a), cy / (3 * a)};
+}
+
+// Grid node (i, j) of gg's grid, (r, theta).
+std::array<double, 2> node_rt(const StructuredGrid& G, int i, int j) {
+  return std::array<double, 2>{G.xi_faces[i], G.eta0 + j * G.d_eta()};
+}
+
+// Whether each grid node (j * (n_xi + 1) + i; theta periodic: n_eta node
+// lines) is in the film. A node among cells of one kind (all film or none)
+// is of that kind; the others are classified (a tenth of the nodes: the test
+// is most of the cost).
+template <class IsFilm>
+std::vector<char> film_nodes(const GapGrid& gg, IsFilm is_film) {
   const StructuredGrid& G = gg.grid;
   const int nx = G.n_xi(), ny = G.n_eta;
-  const int nnx = nx + 1;  // nodes per theta line; theta periodic (ny node lines)
-  auto node_rt = [&](int i, int j) { return std::array<double, 2>{G.xi_faces[i], G.eta0 + j * G.d_eta()}; };
-  // A node among cells of one kind (all film or none) is of that kind; the
-  // others are classified (a tenth of the nodes: the test is most of the cost).
+  const int nnx = nx + 1;
   std::vector<char> film(static_cast<std::size_t>(nnx) * ny);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nnx; ++i) {
@@ -82,10 +100,24 @@ void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
           }
       char& f = film[static_cast<std::size_t>(j) * nnx + i];
       if (n_film == 0 || n_film == n_cells) { f = n_film > 0; continue; }
-      const auto rt = node_rt(i, j);  // the bore and tip circles' nodes just inside the annulus
+      const auto rt = node_rt(G, i, j);  // the bore and tip circles' nodes just inside the annulus
       const double r = std::clamp(rt[0], G.xi_faces.front() * (1 + 1e-12), G.xi_faces.back() * (1 - 1e-12));
       f = is_film(r, rt[1]);
     }
+  return film;
+}
+
+// GapGrid::film_load_area_m2 and film_load_centre_bushing_m from the film
+// test of a gear-frame point (r, t): film corners of each cell plus the
+// boundary's crossings of its edges (bisection) make the polygon of its film
+// part; its area (shoelace, scaled by the cell's exact polar area over its
+// corner polygon's) and centroid.
+template <class IsFilm, class ToBushing>
+void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
+  const StructuredGrid& G = gg.grid;
+  const int nx = G.n_xi(), ny = G.n_eta;
+  const int nnx = nx + 1;  // nodes per theta line; theta periodic (ny node lines)
+  const std::vector<char> film = film_nodes(gg, is_film);
   // The crossing on the segment a -> b (a film, b not, or the reverse): the
   // fraction from a, by bisection.
   auto crossing = [&](std::array<double, 2> a, std::array<double, 2> b, bool a_film) {
@@ -96,19 +128,6 @@ void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
     }
     return 0.5 * (lo + hi);
   };
-  auto xy = [](std::array<double, 2> rt) { return Vec2{rt[0] * std::cos(rt[1]), rt[0] * std::sin(rt[1])}; };
-  auto poly_area_centroid = [](const std::vector<Vec2>& P, double* area, Vec2* centroid) {
-    double a = 0, cx = 0, cy = 0;
-    for (std::size_t k = 0; k < P.size(); ++k) {
-      const Vec2 p = P[k], q = P[(k + 1) % P.size()];
-      const double cr = p.x * q.y - q.x * p.y;
-      a += cr;
-      cx += (p.x + q.x) * cr;
-      cy += (p.y + q.y) * cr;
-    }
-    *area = 0.5 * a;
-    if (a != 0) *centroid = Vec2{cx / (3 * a), cy / (3 * a)};
-  };
   gg.film_load_area_m2.assign(G.cells(), 0.0);
   gg.film_load_centre_bushing_m = gg.centre_bushing_m;
   std::vector<Vec2> P;
@@ -116,8 +135,8 @@ void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
     for (int i = 0; i < nx; ++i) {
       const int c = G.index(i, j);
       const int jn = j + 1;  // node line j + 1 (periodic: ny is node line 0 at theta + 2 pi)
-      const std::array<std::array<double, 2>, 4> rt = {node_rt(i, j), node_rt(i + 1, j), node_rt(i + 1, jn),
-                                                       node_rt(i, jn)};
+      const std::array<std::array<double, 2>, 4> rt = {node_rt(G, i, j), node_rt(G, i + 1, j), node_rt(G, i + 1, jn),
+                                                       node_rt(G, i, jn)};
       const int jw = jn % ny;
       const bool f[4] = {film[static_cast<std::size_t>(j) * nnx + i] != 0,
                          film[static_cast<std::size_t>(j) * nnx + i + 1] != 0,
@@ -129,16 +148,17 @@ void film_load_areas(GapGrid& gg, IsFilm is_film, ToBushing to_bushing) {
       P.clear();
       for (int k = 0; k < 4; ++k) {
         const int l = (k + 1) % 4;
-        if (f[k]) P.push_back(xy(rt[k]));
+        if (f[k]) P.push_back(polar_to_xy(rt[k]));
         if (f[k] != f[l]) {
           const double s = crossing(rt[k], rt[l], f[k]);
-          P.push_back(xy({rt[k][0] + s * (rt[l][0] - rt[k][0]), rt[k][1] + s * (rt[l][1] - rt[k][1])}));
+          P.push_back(polar_to_xy({rt[k][0] + s * (rt[l][0] - rt[k][0]), rt[k][1] + s * (rt[l][1] - rt[k][1])}));
         }
       }
       double a_part = 0, a_cell = 0;
       Vec2 cen{0, 0}, cen_cell{0, 0};
-      poly_area_centroid(P, &a_part, &cen);
-      poly_area_centroid({xy(rt[0]), xy(rt[1]), xy(rt[2]), xy(rt[3])}, &a_cell, &cen_cell);
+      polygon_area_centroid(P, &a_part, &cen);
+      polygon_area_centroid({polar_to_xy(rt[0]), polar_to_xy(rt[1]), polar_to_xy(rt[2]), polar_to_xy(rt[3])}, &a_cell,
+                            &cen_cell);
       if (!(a_cell > 0) || !(a_part > 0)) continue;
       gg.film_load_area_m2[c] = G.area(i) * std::min(1.0, a_part / a_cell);
       gg.film_load_centre_bushing_m[c] = to_bushing(cen);
