@@ -1,18 +1,12 @@
+// The gap's elastic deformation through the FE influence matrices (egm/ehd.hpp,
+// docs/model.md §2, §9).
 #include "egm/ehd.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 
 namespace egm {
-
-std::string default_structure_cache_dir() {
-  if (const char* e = std::getenv("EGMOPT_CACHE_DIR"); e && *e) return e;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/egmopt";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/egmopt";
-  return ".egmopt-cache";
-}
 
 namespace {
 // The cell of a gear grid under a gear-frame point, or -1 outside the annulus.
