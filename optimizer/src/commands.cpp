@@ -17,6 +17,7 @@
 #include "egm/gap.hpp"
 #include "egm/gear.hpp"
 #include "egm/io.hpp"
+#include "refine_option.hpp"
 
 namespace egmopt {
 
@@ -30,11 +31,11 @@ static void make_dir(const std::string& dir) {
 
 int run_geometry(const GeometryArgs& a, std::ostream& out) {
   const egm::Design d = egm::load_design(a.design);
-  if (a.refine < 0 || a.refine > 4) throw egm::InputError("--refine: expected an integer in [0, 4]");
-  make_dir(a.out_dir);
-  const egm::GearPair pair(d.gears);
   egm::GridOptions opt;
   opt.refine = a.refine;
+  check_refine_option(opt);
+  make_dir(a.out_dir);
+  const egm::GearPair pair(d.gears);
   const double phi = a.angle_deg * egm::kPi / 180;
   const egm::GapGrid g0 = egm::build_gap_grid(d, pair, 0, phi, opt);
   const egm::GapGrid g1 = egm::build_gap_grid(d, pair, 1, phi, opt);
@@ -262,9 +263,9 @@ int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
   if (spec.hb_m > 0 && !d.asymmetric())
     throw egm::InputError("--fixed-gap-um: a fourth value (h_B, gap B) is for asymmetric machines ([machine] balance = "
                           "\"asymmetric\"); " + a.design + " is symmetric: give h0,h1,h2");
-  if (a.refine < 0 || a.refine > 4) throw egm::InputError("--refine: expected an integer in [0, 4]");
   egm::FixedGapOptions opt;
   opt.grid.refine = a.refine;
+  check_refine_option(opt.grid);
   opt.zoom = zoom_options(a);
   opt.film.flow_factors = !a.full_film;
   opt.contact = !(a.full_film || a.no_contact);
@@ -330,9 +331,9 @@ class ProgressBar {
 
 static int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, const egm::OperatingCondition& op,
                                std::ostream& out) {
-  if (a.refine < 0 || a.refine > 3) throw egm::InputError("--refine: expected an integer in [0, 3]");
   egm::ModelOptions o;
   o.grid.refine = a.refine;
+  check_refine_option(o.grid, kMaxFullEvaluationRefine);
   o.zoom = zoom_options(a);
   o.film.flow_factors = !a.full_film;
   o.contact = !(a.full_film || a.no_contact);

@@ -20,6 +20,7 @@
 #include "egm/input_error.hpp"
 #include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
+#include "refine_option.hpp"
 
 namespace egmopt {
 
@@ -181,7 +182,7 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
     StudyModel& m = s.model;
     m.mixed = t->choice_or("film", "mixed", {"mixed", "full_film"}) == "mixed";
     m.cavitation = t->choice_or("cavitation", m.cavitation, egm::names(egm::kCavitationModels));
-    m.refine = t->integer_or("refine", m.refine, 0, 3, "grid refinement level");
+    m.refine = t->integer_or("refine", m.refine, 0, kMaxFullEvaluationRefine, "grid refinement level");
     m.steps_per_period = t->integer_or("steps_per_period", m.steps_per_period, 1, 1024, "march steps per tooth pitch");
     if ((32 << m.refine) % m.steps_per_period != 0)
       t->fail("steps_per_period", "expected a divisor of " + std::to_string(32 << m.refine) + " (cells per pitch)");

@@ -18,8 +18,23 @@ struct GridOptions {
   int cells_per_pitch = 32;   // theta cells per tooth pitch (2 pi / z)
   int radial_cells = 24;      // r cells from bore to tip
   int refine = 0;             // 0 = default resolution
+  // The refinement levels the grid supports (level 4: 256x the default cells).
+  static constexpr int kMaxRefine = 4;
   int n_theta(int teeth) const { return teeth * (cells_per_pitch << refine); }
   int n_r() const { return radial_cells << refine; }
+  // refine in [0, kMaxRefine] and positive cell counts; else false, with the
+  // reason in *error ("refine: expected an integer in [0, 4]") if error.
+  bool IsValid(std::string* error) const {
+    if (refine < 0 || refine > kMaxRefine) {
+      if (error) *error = "refine: expected an integer in [0, " + std::to_string(kMaxRefine) + "]";
+      return false;
+    }
+    if (cells_per_pitch < 1 || radial_cells < 1) {
+      if (error) *error = "cells_per_pitch and radial_cells must be >= 1";
+      return false;
+    }
+    return true;
+  }
 };
 
 enum class PatchKind { Drain, Tip, ToothSpace, Groove, Uncovered };
