@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& c : s.conditions)
       egm_fuzz::check(c.op.speed_rad_per_s > 0 && c.op.outlet_pressure_pa >= c.op.inlet_pressure_pa, "bad operating condition");
     egm_fuzz::check(s.hypervolume_reference.empty() || s.hypervolume_reference.size() == s.objectives.size(), "reference size");
-    egm_fuzz::check(s.algorithm.min_step < s.algorithm.initial_step, "steps");
+    egm_fuzz::check(s.algorithm.dms.min_step < s.algorithm.dms.initial_step, "steps");
   } catch (const egm::InputError& e) {
     egm_fuzz::check_message(e, path);
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace egmopt {
@@ -105,11 +106,27 @@ void Session::end_iteration() {
   if (on_progress) on_progress({iteration_, used(), budget_, archive_.size(), h.hypervolume});
 }
 
+namespace {
+
+// "a, b or c": the algorithms' names for a message.
+std::string algorithm_names_or() {
+  std::string s;
+  for (std::size_t i = 0; i < kAlgorithms.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == kAlgorithms.size() ? " or " : ", ") + std::string(kAlgorithms[i].name);
+  return s;
+}
+
+}  // namespace
+
 std::unique_ptr<Algorithm> make_algorithm(const AlgorithmSettings& s) {
-  if (s.name == "dms") return make_dms(s);
-  if (s.name == "nlopt") return make_nlopt_scalarization(s);
-  if (s.name == "ipopt") return make_ipopt_epsilon(s);
-  throw std::invalid_argument("algorithm: unknown name \"" + s.name + "\" (expected dms, nlopt or ipopt)");
+  const std::optional<AlgorithmKind> kind = egm::from_name(kAlgorithms, s.name);
+  if (!kind) throw std::invalid_argument("algorithm: unknown name \"" + s.name + "\" (expected " + algorithm_names_or() + ")");
+  switch (*kind) {
+    case AlgorithmKind::Dms: return make_dms(s);
+    case AlgorithmKind::Nlopt: return make_nlopt_scalarization(s);
+    case AlgorithmKind::Ipopt: return make_ipopt_epsilon(s);
+  }
+  throw std::invalid_argument("algorithm: unknown kind");  // (unreachable: every kind has its case)
 }
 
 }  // namespace egmopt

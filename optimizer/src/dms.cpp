@@ -37,18 +37,16 @@ struct Entry {
 
 class Dms : public Algorithm {
  public:
-  explicit Dms(const AlgorithmSettings& s) : s_(s) {
-    if (!(s.initial_step > 0 && s.initial_step <= 1)) throw std::invalid_argument("dms: initial_step must be in (0, 1]");
-    if (!(s.min_step > 0 && s.min_step < s.initial_step))
-      throw std::invalid_argument("dms: min_step must be in (0, initial_step)");
-    if (s.initial_points < 0) throw std::invalid_argument("dms: initial_points must be >= 0");
-    if (s.poll_centres < 1) throw std::invalid_argument("dms: poll_centres must be >= 1");
+  explicit Dms(const AlgorithmSettings& s) : s_(s.dms), seed_(s.seed) {
+    std::string error;
+    if (!s_.IsValid(&error)) throw std::invalid_argument("dms: " + error);
   }
   std::string name() const override { return "dms"; }
   void run(Session& s) override;
 
  private:
-  AlgorithmSettings s_;
+  DmsSettings s_;
+  std::uint64_t seed_;
   std::vector<Entry> list_;
   std::size_t order_ = 0;
   bool feasible_mode_ = false;
@@ -107,7 +105,7 @@ void Dms::run(Session& s) {
   order_ = 0;
   feasible_mode_ = false;
   // Start: nominal + Latin hypercube (seeded; portable uniform from the raw bits).
-  std::mt19937_64 rng(s_.seed);
+  std::mt19937_64 rng(seed_);
   auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   const std::size_t k = s_.initial_points > 0 ? static_cast<std::size_t>(s_.initial_points) : 2 * n;
   std::vector<std::vector<double>> start{p.start()};

@@ -325,13 +325,9 @@ class EpsilonTnlp : public Ipopt::TNLP {
 
 class IpoptEpsilon : public Algorithm {
  public:
-  explicit IpoptEpsilon(const AlgorithmSettings& s) : s_(s) {
-    if (s.epsilon_levels < 1)
-      throw std::invalid_argument("ipopt: epsilon_levels must be >= 1 (got " + std::to_string(s.epsilon_levels) + ")");
-    if (!(s.fd_step > 0 && s.fd_step <= 0.5))
-      throw std::invalid_argument("ipopt: fd_step must be in (0, 0.5] (got " + std::to_string(s.fd_step) + ")");
-    if (s.max_iterations < 1)
-      throw std::invalid_argument("ipopt: max_iterations must be >= 1 (got " + std::to_string(s.max_iterations) + ")");
+  explicit IpoptEpsilon(const AlgorithmSettings& s) : s_(s.ipopt) {
+    std::string error;
+    if (!s_.IsValid(&error)) throw std::invalid_argument("ipopt: " + error);
   }
 
   std::string name() const override { return "ipopt"; }
@@ -411,7 +407,7 @@ class IpoptEpsilon : public Algorithm {
   }
 
  private:
-  AlgorithmSettings s_;
+  IpoptSettings s_;
   std::size_t failed_ = 0;
 };
 

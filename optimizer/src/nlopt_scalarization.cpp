@@ -87,8 +87,15 @@ constexpr double kChebyshevRho = 1e-3;
 // Constraint value COBYLA sees at a failed point (a violation of one unit).
 constexpr double kFailedConstraint = 1.0;
 
-const char* const kScalarizations = "weighted_sum, chebyshev";
-const char* const kMethods = "bobyqa, cobyla, neldermead, direct";
+nlopt::algorithm nlopt_algorithm(LocalMethod m) {
+  switch (m) {
+    case LocalMethod::Bobyqa: return nlopt::LN_BOBYQA;
+    case LocalMethod::Cobyla: return nlopt::LN_COBYLA;
+    case LocalMethod::NelderMead: return nlopt::LN_NELDERMEAD;
+    case LocalMethod::Direct: return nlopt::GN_DIRECT_L;
+  }
+  return nlopt::LN_BOBYQA;  // (unreachable: every method has its case)
+}
 
 bool is_budget_exhausted(const Fitness& f) { return f.not_evaluated; }
 
@@ -161,25 +168,11 @@ std::vector<std::vector<double>> weight_vectors(std::size_t m, int count) {
 
 class NloptScalarization : public Algorithm {
  public:
-  explicit NloptScalarization(const AlgorithmSettings& s) : s_(s) {
-    if (s.scalarization != "weighted_sum" && s.scalarization != "chebyshev")
-      throw std::invalid_argument("nlopt: unknown scalarization \"" + s.scalarization +
-                                  "\". Valid scalarizations are: " + kScalarizations);
-    if (s.local_method == "bobyqa")
-      method_ = nlopt::LN_BOBYQA;
-    else if (s.local_method == "cobyla")
-      method_ = nlopt::LN_COBYLA;
-    else if (s.local_method == "neldermead")
-      method_ = nlopt::LN_NELDERMEAD;
-    else if (s.local_method == "direct")
-      method_ = nlopt::GN_DIRECT_L;
-    else
-      throw std::invalid_argument("nlopt: unknown local_method \"" + s.local_method +
-                                  "\". Valid methods are: " + kMethods);
-    if (s.weights < 1)
-      throw std::invalid_argument("nlopt: weights must be >= 1 (got " + std::to_string(s.weights) + ")");
-    if (s.max_iterations < 1)
-      throw std::invalid_argument("nlopt: max_iterations must be >= 1 (got " + std::to_string(s.max_iterations) + ")");
+  explicit NloptScalarization(const AlgorithmSettings& s) : s_(s.nlopt), seed_(s.seed) {
+    std::string error;
+    if (!s_.IsValid(&error)) throw std::invalid_argument("nlopt: " + error);
+    scalarization_ = *egm::from_name(kScalarizations, s_.scalarization);
+    method_ = nlopt_algorithm(*egm::from_name(kLocalMethods, s_.local_method));
   }
 
   std::string name() const override { return "nlopt"; }
@@ -188,7 +181,7 @@ class NloptScalarization : public Algorithm {
     Problem& p = s.problem();
     const std::size_t n = p.dimension(), m = p.objective_count(), nc = p.constraint_count();
     if (n == 0 || m == 0) return;
-    nlopt::srand(s_.seed);
+    nlopt::srand(seed_);
 
     std::vector<double> u0 = p.start();
     for (double& v : u0) v = std::clamp(v, 0.0, 1.0);
@@ -245,7 +238,9 @@ class NloptScalarization : public Algorithm {
   }
 
  private:
-  AlgorithmSettings s_;
+  NloptSettings s_;
+  std::uint64_t seed_;
+  Scalarization scalarization_ = Scalarization::Chebyshev;
   nlopt::algorithm method_ = nlopt::LN_BOBYQA;
   std::vector<double> scale_, w_, z_;
 
@@ -283,7 +278,7 @@ class NloptScalarization : public Algorithm {
   // s(u) of the file comment, for a usable fitness.
   double scalarized(const Fitness& f) const {
     const std::size_t m = w_.size();
-    if (s_.scalarization == "weighted_sum") {
+    if (scalarization_ == Scalarization::WeightedSum) {
       double v = 0;
       for (std::size_t i = 0; i < m; ++i) v += w_[i] * f.objectives[i] / scale_[i];
       return v;

@@ -47,15 +47,13 @@ std::string read_text(const std::string& path) {
 
 Aggregate read_aggregate(const egm::TomlReader& t, const std::vector<NamedCondition>& conds, const char* fallback) {
   Aggregate a;
-  std::vector<std::string> valid = {"sum", "mean", "max", "min"};
+  std::vector<std::string> valid = egm::names(Aggregate::kKinds);
   for (const auto& c : conds) valid.push_back(c.name);
   const std::string s = t.choice_or("aggregate", fallback, valid);
   a.text = s;
-  if (s == "sum") a.kind = Aggregate::Kind::Sum;
-  else if (s == "mean") a.kind = Aggregate::Kind::Mean;
-  else if (s == "max") a.kind = Aggregate::Kind::Max;
-  else if (s == "min") a.kind = Aggregate::Kind::Min;
-  else {
+  if (const auto kind = egm::from_name(Aggregate::kKinds, s)) {
+    a.kind = *kind;
+  } else {
     a.kind = Aggregate::Kind::Condition;
     for (std::size_t i = 0; i < conds.size(); ++i)
       if (conds[i].name == s) a.condition = i;
@@ -93,8 +91,8 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
     c.name = t.string_or("name", "op" + std::to_string(i + 1), "name of the operating condition");
     for (const auto& o : s.conditions)
       if (o.name == c.name) t.fail("name", "expected a unique name, \"" + c.name + "\" is used twice");
-    for (const char* reserved : {"sum", "mean", "max", "min"})
-      if (c.name == reserved) t.fail("name", std::string("\"") + reserved + "\" is reserved (an aggregate), choose another name");
+    if (egm::from_name(Aggregate::kKinds, c.name))
+      t.fail("name", "\"" + c.name + "\" is reserved (an aggregate), choose another name");
     const double p = t.number("pressure_bar", egm::Range::closed(0, 2000), "delivery pressure, bar gauge");
     const double n = t.number("speed_rpm", egm::Range::open_closed(0, 1e5), "shaft speed, rpm");
     const double pin = t.number_or("inlet_bar", 0.0, egm::Range::closed(-1, 2000), "inlet pressure, bar gauge");
@@ -157,7 +155,7 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
   {
     const egm::TomlReader t = r.table("algorithm");
     AlgorithmSettings& a = s.algorithm;
-    a.name = t.choice("name", {"dms", "nlopt", "ipopt"});
+    a.name = t.choice("name", egm::names(kAlgorithms));
     s.max_evaluations = static_cast<std::size_t>(t.integer("max_evaluations", 1, 100000, "budget: distinct designs evaluated"));
     if (t.has("hypervolume_reference")) {
       s.hypervolume_reference = t.numbers("hypervolume_reference", "reference point, one value per objective");
@@ -165,17 +163,26 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
         t.fail("hypervolume_reference", "expected " + std::to_string(s.objectives.size()) + " values (one per objective), got " +
                                              std::to_string(s.hypervolume_reference.size()));
     }
-    a.initial_step = t.number_or("initial_step", a.initial_step, egm::Range::open_closed(0, 1), "dms: initial poll step, normalised");
-    a.min_step = t.number_or("min_step", a.min_step, egm::Range::open_closed(0, 1), "dms: smallest poll step, normalised");
-    if (!(a.min_step < a.initial_step)) t.fail("min_step", "expected min_step < initial_step");
-    a.initial_points = t.integer_or("initial_points", a.initial_points, 0, 1000, "dms: Latin-hypercube starting points (0 = 2n)");
-    a.poll_centres = t.integer_or("poll_centres", a.poll_centres, 1, 64, "dms: centres polled per iteration");
-    a.scalarization = t.choice_or("scalarization", a.scalarization, {"weighted_sum", "chebyshev"});
-    a.local_method = t.choice_or("local_method", a.local_method, {"bobyqa", "cobyla", "neldermead", "direct"});
-    a.weights = t.integer_or("weights", a.weights, 1, 1000, "nlopt: number of weight vectors");
-    a.epsilon_levels = t.integer_or("epsilon_levels", a.epsilon_levels, 1, 1000, "ipopt: epsilon levels");
-    a.fd_step = t.number_or("fd_step", a.fd_step, {0, 0.5, true, false}, "ipopt: finite-difference step, normalised");
-    a.max_iterations = t.integer_or("max_iterations", a.max_iterations, 1, 100000, "iterations per sub-problem");
+    DmsSettings dms;
+    dms.initial_step = t.number_or("initial_step", dms.initial_step, egm::Range::open_closed(0, 1), "dms: initial poll step, normalised");
+    dms.min_step = t.number_or("min_step", dms.min_step, egm::Range::open_closed(0, 1), "dms: smallest poll step, normalised");
+    if (!(dms.min_step < dms.initial_step)) t.fail("min_step", "expected min_step < initial_step");
+    dms.initial_points = t.integer_or("initial_points", dms.initial_points, 0, 1000, "dms: Latin-hypercube starting points (0 = 2n)");
+    dms.poll_centres = t.integer_or("poll_centres", dms.poll_centres, 1, 64, "dms: centres polled per iteration");
+    NloptSettings nlopt;
+    nlopt.scalarization = t.choice_or("scalarization", nlopt.scalarization, egm::names(kScalarizations));
+    nlopt.local_method = t.choice_or("local_method", nlopt.local_method, egm::names(kLocalMethods));
+    nlopt.weights = t.integer_or("weights", nlopt.weights, 1, 1000, "nlopt: number of weight vectors");
+    IpoptSettings ipopt;
+    ipopt.epsilon_levels = t.integer_or("epsilon_levels", ipopt.epsilon_levels, 1, 1000, "ipopt: epsilon levels");
+    ipopt.fd_step = t.number_or("fd_step", ipopt.fd_step, {0, 0.5, true, false}, "ipopt: finite-difference step, normalised");
+    nlopt.max_iterations = ipopt.max_iterations =
+        t.integer_or("max_iterations", nlopt.max_iterations, 1, 100000, "iterations per sub-problem");
+    switch (*egm::from_name(kAlgorithms, a.name)) {
+      case AlgorithmKind::Dms: a.dms = dms; break;
+      case AlgorithmKind::Nlopt: a.nlopt = nlopt; break;
+      case AlgorithmKind::Ipopt: a.ipopt = ipopt; break;
+    }
     t.finish();
   }
   if (auto t = r.table_opt("model")) {

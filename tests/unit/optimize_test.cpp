@@ -280,11 +280,11 @@ TEST(Dms, ConstraintKeepsInfeasibleDesignsOffTheFront) {
 
 TEST(Dms, InvalidSettingsAreRejected) {
   AlgorithmSettings s;
-  s.min_step = 0.5;
-  s.initial_step = 0.25;
+  s.dms.min_step = 0.5;
+  s.dms.initial_step = 0.25;
   EXPECT_THROW(make_dms(s), std::invalid_argument);
   s = {};
-  s.poll_centres = 0;
+  s.dms.poll_centres = 0;
   EXPECT_THROW(make_dms(s), std::invalid_argument);
   s = {};
   s.name = "genetic";

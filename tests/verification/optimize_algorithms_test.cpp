@@ -126,19 +126,19 @@ Outcome run(const AlgorithmSettings& s, std::size_t budget, std::size_t objectiv
 AlgorithmSettings nlopt(std::string method, std::string scalarization) {
   AlgorithmSettings s;
   s.name = "nlopt";
-  s.local_method = std::move(method);
-  s.scalarization = std::move(scalarization);
-  s.weights = 5;
-  s.max_iterations = 30;
+  s.nlopt.local_method = std::move(method);
+  s.nlopt.scalarization = std::move(scalarization);
+  s.nlopt.weights = 5;
+  s.nlopt.max_iterations = 30;
   return s;
 }
 
 AlgorithmSettings ipopt() {
   AlgorithmSettings s;
   s.name = "ipopt";
-  s.epsilon_levels = 5;
-  s.fd_step = 0.02;
-  s.max_iterations = 30;
+  s.ipopt.epsilon_levels = 5;
+  s.ipopt.fd_step = 0.02;
+  s.ipopt.max_iterations = 30;
   return s;
 }
 
@@ -268,8 +268,8 @@ TEST(ExactHypervolume, QuadratureMatchesClosedForm) {
 // max_iterations evaluations after the start point.
 TEST(NloptScalarization, OneRunPerWeightWithinMaxIterations) {
   AlgorithmSettings s = nlopt("bobyqa", "chebyshev");
-  s.weights = 4;
-  s.max_iterations = 12;
+  s.nlopt.weights = 4;
+  s.nlopt.max_iterations = 12;
   const Outcome o = run(s, 10000);
   EXPECT_EQ(o.session->history().size(), 4u);
   EXPECT_LE(o.session->used(), 1u + 4u * 12u);
@@ -278,9 +278,9 @@ TEST(NloptScalarization, OneRunPerWeightWithinMaxIterations) {
 // Anchors (m) then epsilon_levels^(m-1) sub-problems, one end_iteration each.
 TEST(IpoptEpsilon, AnchorsThenLevels) {
   AlgorithmSettings s = ipopt();
-  s.epsilon_levels = 3;
+  s.ipopt.epsilon_levels = 3;
   EXPECT_EQ(run(s, 10000).session->history().size(), 2u + 3u);
-  s.epsilon_levels = 2;
+  s.ipopt.epsilon_levels = 2;
   EXPECT_EQ(run(s, 10000, 3).session->history().size(), 3u + 2u * 2u);
 }
 
@@ -311,30 +311,30 @@ void expect_invalid(const AlgorithmSettings& s, const std::string& setting) {
 TEST(NloptScalarization, RejectsBadSettings) {
   AlgorithmSettings s = nlopt("bobyqa", "chebyshev");
   EXPECT_EQ(egmopt::make_algorithm(s)->name(), "nlopt");
-  s.scalarization = "pareto";
+  s.nlopt.scalarization = "pareto";
   expect_invalid(s, "scalarization");
   s = nlopt("lbfgs", "chebyshev");
   expect_invalid(s, "local_method");
   s = nlopt("bobyqa", "chebyshev");
-  s.weights = 0;
+  s.nlopt.weights = 0;
   expect_invalid(s, "weights");
   s = nlopt("bobyqa", "chebyshev");
-  s.max_iterations = 0;
+  s.nlopt.max_iterations = 0;
   expect_invalid(s, "max_iterations");
 }
 
 TEST(IpoptEpsilon, RejectsBadSettings) {
   AlgorithmSettings s = ipopt();
   EXPECT_EQ(egmopt::make_algorithm(s)->name(), "ipopt");
-  s.epsilon_levels = 0;
+  s.ipopt.epsilon_levels = 0;
   expect_invalid(s, "epsilon_levels");
   for (double step : {0.0, -0.01, 0.6, std::nan("")}) {
     s = ipopt();
-    s.fd_step = step;
+    s.ipopt.fd_step = step;
     expect_invalid(s, "fd_step");
   }
   s = ipopt();
-  s.max_iterations = 0;
+  s.ipopt.max_iterations = 0;
   expect_invalid(s, "max_iterations");
 }
 

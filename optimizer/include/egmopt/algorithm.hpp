@@ -5,7 +5,6 @@
 // records the hypervolume history. Algorithms are deterministic given their
 // seed and the problem's values, so the front does not depend on the thread
 // count, and a resumed study (served from the log) retraces the same path.
-#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -13,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "egmopt/algorithm_settings.hpp"
 #include "egmopt/pareto.hpp"
 #include "egmopt/problem.hpp"
 
@@ -67,25 +67,6 @@ class Session {
   int iteration_ = 0;
 };
 
-// Settings of an algorithm: name plus its options (validated by the algorithm).
-struct AlgorithmSettings {
-  std::string name = "dms";         // "dms" | "nlopt" | "ipopt"
-  std::uint64_t seed = 1;
-  // dms (Direct MultiSearch, Custodio et al. 2011)
-  double initial_step = 0.25;       // in normalised coordinates
-  double min_step = 1.0 / 64;       // stop polling a point below this step
-  int initial_points = 0;           // extra Latin-hypercube starting points (0 = 2n)
-  int poll_centres = 2;             // centres polled per iteration (parallel work)
-  // nlopt scalarization
-  std::string scalarization = "chebyshev";   // "weighted_sum" | "chebyshev"
-  std::string local_method = "bobyqa";       // "bobyqa" | "cobyla" | "neldermead" | "direct" (global)
-  int weights = 5;                  // number of weight vectors
-  // ipopt epsilon-constraint
-  int epsilon_levels = 5;
-  double fd_step = 0.02;            // forward-difference step, normalised coordinates
-  int max_iterations = 30;          // per scalarized sub-problem (nlopt / ipopt)
-};
-
 class Algorithm {
  public:
   virtual ~Algorithm() = default;
@@ -93,7 +74,9 @@ class Algorithm {
   virtual void run(Session& s) = 0;
 };
 
-// Throws std::invalid_argument naming the setting if the settings are invalid.
+// The algorithm s.name names, with its settings (s.dms, s.nlopt or s.ipopt)
+// and s.seed. Throws std::invalid_argument naming the setting if the name or
+// the settings (IsValid) are invalid.
 std::unique_ptr<Algorithm> make_algorithm(const AlgorithmSettings& s);
 
 std::unique_ptr<Algorithm> make_dms(const AlgorithmSettings& s);

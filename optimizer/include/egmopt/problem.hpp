@@ -8,6 +8,7 @@
 // every operating condition of the study through an Evaluator (parallel, cached
 // by design vector, every evaluation logged); metrics of the conditions are
 // combined into objectives and constraints as the study says.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "egm/design.hpp"
+#include "egm/names.hpp"
 #include "egmopt/design_space.hpp"
 
 namespace egmopt {
@@ -112,6 +114,10 @@ class Evaluator {
 // How a metric over the conditions becomes one number.
 struct Aggregate {
   enum class Kind { Sum, Mean, Max, Min, Condition } kind = Kind::Sum;
+  // The kinds a study names by a word (Condition: by the condition's name,
+  // so these words are no condition's name).
+  static constexpr std::array<egm::Named<Kind>, 4> kKinds{
+      {{"sum", Kind::Sum}, {"mean", Kind::Mean}, {"max", Kind::Max}, {"min", Kind::Min}}};
   std::size_t condition = 0;        // for Kind::Condition
   std::string text;                 // as written in the study ("sum", or the condition's name)
 };
