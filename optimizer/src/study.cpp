@@ -18,23 +18,12 @@
 #include "egm/evaluate.hpp"
 #include "egm/image.hpp"
 #include "egm/input_error.hpp"
-#include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
-#include "refine_option.hpp"
 
 namespace egmopt {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// ---------------------------------------------------------------- reading
-std::string StudyModel::key() const {
-  std::ostringstream s;
-  s << "model=" << (mixed ? "mixed" : "full_film") << ";cavitation=" << cavitation << ";refine=" << refine
-    << ";steps=" << steps_per_period << ";periods=" << max_periods << ";accept_np=" << accept_not_periodic << ";thermal=" << thermal
-    << ";leakage_zoom=" << egm::ZoomOptions{}.min_cell_m * 1e6 << "um";  // (the mesh zones' refinement, egm/zoom.hpp)
-  return s.str();
-}
 
 namespace {
 
@@ -45,174 +34,7 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-Aggregate read_aggregate(const egm::TomlReader& t, const std::vector<NamedCondition>& conds, const char* fallback) {
-  Aggregate a;
-  std::vector<std::string> valid = egm::names(Aggregate::kKinds);
-  for (const auto& c : conds) valid.push_back(c.name);
-  const std::string s = t.choice_or("aggregate", fallback, valid);
-  a.text = s;
-  if (const auto kind = egm::from_name(Aggregate::kKinds, s)) {
-    a.kind = *kind;
-  } else {
-    a.kind = Aggregate::Kind::Condition;
-    for (std::size_t i = 0; i < conds.size(); ++i)
-      if (conds[i].name == s) a.condition = i;
-  }
-  return a;
-}
-
 }  // namespace
-
-OptimizationStudy read_optimization_study(const std::string& path) {
-  return read_optimization_study_text(egm::read_text_file(path, "study file"), path);
-}
-
-OptimizationStudy read_optimization_study_text(const std::string& text, const std::string& path) {
-  const toml::table root = egm::parse_toml_text(text, path);
-  const egm::TomlReader r(root, path, "");
-  OptimizationStudy s;
-  s.path = path;
-  const fs::path base = fs::path(path).parent_path();
-  {
-    const egm::TomlReader t = r.table("study");
-    s.name = t.string("name", "study name");
-    if (t.has("kind")) t.choice("kind", {"optimize"});
-    s.design_path = (base / t.string("design", "design file, relative to the study file")).lexically_normal().string();
-    s.out_dir = t.has("output") ? (base / t.string("output", "output folder, relative to the study file")).lexically_normal().string()
-                                : ("out/" + s.name);
-    s.algorithm.seed = static_cast<std::uint64_t>(t.integer_or("seed", 1, 0, 2147483647, "random seed"));
-    t.finish();
-  }
-  const std::vector<egm::TomlReader> conds = r.tables("operating_conditions");
-  if (conds.empty()) r.fail("operating_conditions", "expected at least one [[operating_conditions]] table");
-  for (std::size_t i = 0; i < conds.size(); ++i) {
-    const auto& t = conds[i];
-    NamedCondition c;
-    c.name = t.string_or("name", "op" + std::to_string(i + 1), "name of the operating condition");
-    for (const auto& o : s.conditions)
-      if (o.name == c.name) t.fail("name", "expected a unique name, \"" + c.name + "\" is used twice");
-    if (egm::from_name(Aggregate::kKinds, c.name))
-      t.fail("name", "\"" + c.name + "\" is reserved (an aggregate), choose another name");
-    const double p = t.number("pressure_bar", egm::Range::closed(0, 2000), "delivery pressure, bar gauge");
-    const double n = t.number("speed_rpm", egm::Range::open_closed(0, 1e5), "shaft speed, rpm");
-    const double pin = t.number_or("inlet_bar", 0.0, egm::Range::closed(-1, 2000), "inlet pressure, bar gauge");
-    const double pc = t.number_or("case_bar", 0.0, egm::Range::closed(-1, 2000), "case pressure, bar gauge");
-    const double tc = t.number_or("temperature_c", 50.0, {-60, 300, true, true}, "fluid temperature, C");
-    if (p < pin) t.fail("pressure_bar", "expected a delivery pressure >= inlet_bar (pump mode)");
-    c.op.outlet_pressure_pa = egm::kAtmosphere_Pa + 1e5 * p;
-    c.op.speed_rad_per_s = egm::kPi / 30 * n;
-    c.op.inlet_pressure_pa = egm::kAtmosphere_Pa + 1e5 * pin;
-    c.op.case_pressure_pa = egm::kAtmosphere_Pa + 1e5 * pc;
-    c.op.temperature_k = 273.15 + tc;
-    char b[160];
-    std::snprintf(b, sizeof b, "p=%.9g;n=%.9g;in=%.9g;case=%.9g;T=%.9g", p, n, pin, pc, tc);
-    c.spec = b;
-    t.finish();
-    s.conditions.push_back(c);
-  }
-  const std::vector<egm::TomlReader> vars = r.tables("variables");
-  if (vars.empty()) r.fail("variables", "expected at least one [[variables]] table");
-  {
-    std::vector<std::string> names;
-    for (const auto& k : variable_kinds()) names.push_back(k.name);
-    for (const auto& t : vars) {
-      Variable v;
-      v.name = t.choice("name", names);
-      const VariableKind* kind = nullptr;
-      for (const auto& k : variable_kinds())
-        if (k.name == v.name) kind = &k;
-      v.lower = t.number("lower", egm::Range::closed(kind->lo, kind->hi), kind->meaning + ", lower bound in " + kind->unit);
-      v.upper = t.number("upper", egm::Range::closed(kind->lo, kind->hi), kind->meaning + ", upper bound in " + kind->unit);
-      if (!(v.upper > v.lower)) t.fail("upper", "expected upper > lower");
-      for (const auto& o : s.variables)
-        if (o.name == v.name) t.fail("name", "expected each variable once, \"" + v.name + "\" is given twice");
-      t.finish();
-      s.variables.push_back(v);
-    }
-  }
-  const std::vector<egm::TomlReader> objs = r.tables("objectives");
-  if (objs.empty()) r.fail("objectives", "expected at least one [[objectives]] table");
-  for (const auto& t : objs) {
-    ObjectiveSpec o;
-    o.metric = t.choice("metric", metric_names());
-    o.aggregate = read_aggregate(t, s.conditions, "sum");
-    t.finish();
-    s.objectives.push_back(o);
-  }
-  for (const auto& t : r.tables("constraints")) {
-    ConstraintSpec c;
-    c.metric = t.choice("metric", metric_names());
-    c.aggregate = read_aggregate(t, s.conditions, "min");
-    c.has_min = t.has("min");
-    c.has_max = t.has("max");
-    if (c.has_min) c.min = t.number("min", {}, "lower limit of the metric");
-    if (c.has_max) c.max = t.number("max", {}, "upper limit of the metric");
-    if (!c.has_min && !c.has_max) t.fail("metric", "expected a min and/or a max for the constraint");
-    if (c.has_min && c.has_max && !(c.max > c.min)) t.fail("max", "expected max > min");
-    t.finish();
-    s.constraints.push_back(c);
-  }
-  {
-    const egm::TomlReader t = r.table("algorithm");
-    AlgorithmSettings& a = s.algorithm;
-    a.name = t.choice("name", egm::names(kAlgorithms));
-    s.max_evaluations = static_cast<std::size_t>(t.integer("max_evaluations", 1, 100000, "budget: distinct designs evaluated"));
-    if (t.has("hypervolume_reference")) {
-      s.hypervolume_reference = t.numbers("hypervolume_reference", "reference point, one value per objective");
-      if (s.hypervolume_reference.size() != s.objectives.size())
-        t.fail("hypervolume_reference", "expected " + std::to_string(s.objectives.size()) + " values (one per objective), got " +
-                                             std::to_string(s.hypervolume_reference.size()));
-    }
-    DmsSettings dms;
-    dms.initial_step = t.number_or("initial_step", dms.initial_step, egm::Range::open_closed(0, 1), "dms: initial poll step, normalised");
-    dms.min_step = t.number_or("min_step", dms.min_step, egm::Range::open_closed(0, 1), "dms: smallest poll step, normalised");
-    if (!(dms.min_step < dms.initial_step)) t.fail("min_step", "expected min_step < initial_step");
-    dms.initial_points = t.integer_or("initial_points", dms.initial_points, 0, 1000, "dms: Latin-hypercube starting points (0 = 2n)");
-    dms.poll_centres = t.integer_or("poll_centres", dms.poll_centres, 1, 64, "dms: centres polled per iteration");
-    NloptSettings nlopt;
-    nlopt.scalarization = t.choice_or("scalarization", nlopt.scalarization, egm::names(kScalarizations));
-    nlopt.local_method = t.choice_or("local_method", nlopt.local_method, egm::names(kLocalMethods));
-    nlopt.weights = t.integer_or("weights", nlopt.weights, 1, 1000, "nlopt: number of weight vectors");
-    IpoptSettings ipopt;
-    ipopt.epsilon_levels = t.integer_or("epsilon_levels", ipopt.epsilon_levels, 1, 1000, "ipopt: epsilon levels");
-    ipopt.fd_step = t.number_or("fd_step", ipopt.fd_step, {0, 0.5, true, false}, "ipopt: finite-difference step, normalised");
-    nlopt.max_iterations = ipopt.max_iterations =
-        t.integer_or("max_iterations", nlopt.max_iterations, 1, 100000, "iterations per sub-problem");
-    switch (*egm::from_name(kAlgorithms, a.name)) {
-      case AlgorithmKind::Dms: a.dms = dms; break;
-      case AlgorithmKind::Nlopt: a.nlopt = nlopt; break;
-      case AlgorithmKind::Ipopt: a.ipopt = ipopt; break;
-    }
-    t.finish();
-  }
-  if (auto t = r.table_opt("model")) {
-    StudyModel& m = s.model;
-    m.mixed = t->choice_or("film", "mixed", {"mixed", "full_film"}) == "mixed";
-    m.cavitation = t->choice_or("cavitation", m.cavitation, egm::names(egm::kCavitationModels));
-    m.refine = t->integer_or("refine", m.refine, 0, kMaxFullEvaluationRefine, "grid refinement level");
-    m.steps_per_period = t->integer_or("steps_per_period", m.steps_per_period, 1, 1024, "march steps per tooth pitch");
-    if ((32 << m.refine) % m.steps_per_period != 0)
-      t->fail("steps_per_period", "expected a divisor of " + std::to_string(32 << m.refine) + " (cells per pitch)");
-    m.max_periods = t->integer_or("max_periods", m.max_periods, 1, 1000, "period-map iterations");
-    m.accept_not_periodic = t->boolean_or("accept_not_periodic", m.accept_not_periodic);
-    m.thermal = t->boolean_or("thermal", m.thermal);
-    t->finish();
-  }
-  r.finish();
-  // The base design must exist and be valid, and the variables fit it.
-  egm::Design base_design;
-  try {
-    base_design = egm::load_design(s.design_path);
-  } catch (const egm::InputError& e) {
-    throw egm::InputError(path + ": study.design: " + e.what());
-  }
-  try {
-    DesignSpace space(base_design, s.variables);
-  } catch (const std::invalid_argument& e) {
-    throw egm::InputError(path + ": variables: " + e.what());
-  }
-  return s;
-}
 
 // ---------------------------------------------------------------- running
 namespace {
