@@ -3,27 +3,19 @@
 // the error reported).
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "egm/design_io.hpp"
+#include "egm/film.hpp"
+#include "egm/gap.hpp"
 #include "egm/input_error.hpp"
 #include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
-#include "egm/zoom.hpp"
 #include "egmopt/study.hpp"
 #include "refine_option.hpp"
 
 namespace egmopt {
 
 namespace fs = std::filesystem;
-
-std::string StudyModel::key() const {
-  std::ostringstream s;
-  s << "model=" << (mixed ? "mixed" : "full_film") << ";cavitation=" << cavitation << ";refine=" << refine
-    << ";steps=" << steps_per_period << ";periods=" << max_periods << ";accept_np=" << accept_not_periodic << ";thermal=" << thermal
-    << ";leakage_zoom=" << egm::ZoomOptions{}.min_cell_m * 1e6 << "um";  // (the mesh zones' refinement, egm/zoom.hpp)
-  return s.str();
-}
 
 namespace {
 
