@@ -4,6 +4,7 @@
 // it). Finished points are logged as they complete (results.jsonl in the
 // output folder), failed ones with their reason; a stopped sweep resumes from
 // the log without redoing finished work.
+#include <array>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -12,12 +13,19 @@
 
 #include "egm/design.hpp"
 #include "egm/evaluate.hpp"
+#include "egm/names.hpp"
 
 namespace egmopt {
 
+// The kinds of sweep study ([study] kind).
+enum class SweepKind { LoadSupport, OperatingPoints, Sequence };
+inline constexpr std::array<egm::Named<SweepKind>, 3> kSweepKinds{{{"load_support", SweepKind::LoadSupport},
+                                                                    {"operating_points", SweepKind::OperatingPoints},
+                                                                    {"sequence", SweepKind::Sequence}}};
+
 // A study file (studies/*.toml), validated, SI units.
 struct SweepStudy {
-  std::string kind;  // "load_support" | "operating_points" | "sequence"
+  std::string kind;  // a name of kSweepKinds
   std::string name, design_path, out_dir;  // design_path relative to the study file's folder
   // kind "operating_points": full evaluations over pressures x speeds x models
   std::vector<double> pressures_bar, speeds_rpm;
