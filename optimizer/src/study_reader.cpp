@@ -11,6 +11,7 @@
 #include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
 #include "egmopt/study.hpp"
+#include "film_models.hpp"
 #include "refine_option.hpp"
 
 namespace egmopt {
@@ -204,7 +205,7 @@ void read_algorithm_table(const egm::TomlReader& r, OptimizationStudy& s) {
 // [model]: the settings of every evaluation of the study.
 StudyModel read_model_table(const egm::TomlReader& t) {
   StudyModel m;
-  m.mixed = t.choice_or("film", "mixed", {"mixed", "full_film"}) == "mixed";
+  m.mixed = t.choice_or_of("film", FilmModel::Mixed, kFilmModels) == FilmModel::Mixed;
   m.cavitation = t.choice_or("cavitation", m.cavitation, egm::names(egm::kCavitationModels));
   m.refine = t.integer_or("refine", m.refine, 0, kMaxFullEvaluationRefine, "grid refinement level");
   m.steps_per_period = t.integer_or("steps_per_period", m.steps_per_period, 1, 1024, "march steps per tooth pitch");

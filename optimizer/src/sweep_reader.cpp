@@ -7,6 +7,7 @@
 #include "egm/text_input.hpp"
 #include "egm/toml_reader.hpp"
 #include "egmopt/sweep.hpp"
+#include "film_models.hpp"
 
 namespace egmopt {
 
@@ -36,7 +37,7 @@ void read_shared_condition(const egm::TomlReader& t, SweepStudy& s) {
 
 // [model] of a sequence: the film model and the march of each condition.
 void read_sequence_model(const egm::TomlReader& t, SweepStudy& s) {
-  s.models = {t.choice_or("film", "mixed", {"mixed", "full_film"})};
+  s.models = {t.choice_or("film", "mixed", egm::names(kFilmModels))};
   s.cavitation = t.choice_or("cavitation", "jfo", egm::names(egm::kCavitationModels));
   s.march = t.choice_or("march", "transient", {"transient", "periodic"});
   s.steps_per_period = t.integer_or("steps_per_period", 16, 2, 1024, "march steps per tooth pitch (divides 32 x 2^refine)");
@@ -132,7 +133,7 @@ void read_operating_points_sweep(const egm::TomlReader& t, SweepStudy& s) {
     s.speeds_rpm.push_back(v);
   }
   if (s.pressures_bar.empty() || s.speeds_rpm.empty()) t.fail("pressures_bar", "expected at least one pressure and one speed");
-  s.models = t.has("models") ? t.strings("models", {"mixed", "full_film"}) : std::vector<std::string>{"mixed"};
+  s.models = t.has("models") ? t.strings("models", egm::names(kFilmModels)) : std::vector<std::string>{"mixed"};
   s.cavitation = t.choice_or("cavitation", "jfo", egm::names(egm::kCavitationModels));
   s.deformation = t.boolean_or("deformation", false);
   s.thermal = t.boolean_or("thermal", true);
