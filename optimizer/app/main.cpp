@@ -11,20 +11,26 @@
 #include "egmopt/study.hpp"
 #include "egmopt/sweep.hpp"
 
+namespace {
 
-int main(int argc, char** argv) {
-  egmopt::restart_with_huge_pages(argv);  // (returns at once when it does not apply)
-  CLI::App app{"egmopt - lateral lubricating interface of external gear machines: evaluate and optimize"};
-  app.require_subcommand(1);
-
+// The verbs' arguments, filled by the parser.
+struct Verbs {
   egmopt::GeometryArgs geo;
+  egmopt::EvaluateArgs ev;
+  egmopt::SweepArgs sw;
+  egmopt::OptimizeArgs op;
+};
+
+CLI::App* add_geometry(CLI::App& app, egmopt::GeometryArgs& geo) {
   auto* g = app.add_subcommand("geometry", "Picture and check a design's gap geometry at a shaft angle");
   g->add_option("design", geo.design, "design file (TOML)")->required();
   g->add_option("--angle", geo.angle_deg, "shaft angle in degrees")->default_val(0.0);
   g->add_option("--out", geo.out_dir, "output folder")->default_val("out/geometry");
   g->add_option("--refine", geo.refine, "grid refinement level (each level: 4x cells)")->default_val(0);
+  return g;
+}
 
-  egmopt::EvaluateArgs ev;
+CLI::App* add_evaluate(CLI::App& app, egmopt::EvaluateArgs& ev) {
   auto* e = app.add_subcommand("evaluate", "What-if evaluation of one design at one operating condition");
   e->add_option("design", ev.design, "design file (TOML)")->required();
   e->add_option("--op", ev.op, "operating condition: pressure_bar=P,speed_rpm=N[,inlet_bar=..,case_bar=..,temperature_c=..]")->required();
@@ -46,14 +52,18 @@ int main(int argc, char** argv) {
   e->add_option("--zoom-min-cell-um", ev.zoom_min_cell_um, "smallest cell of the mesh zones' refinement (um): the cut-off of the lands' flow")->default_val(5.0);
   e->add_option("--linear-solver", ev.linear_solver, "cholmod | umfpack | cg")->default_val("cholmod");
   e->add_option("--cavitation", ev.cavitation, "jfo (mass-conserving) | swift-stieber | none")->default_val("jfo");
+  return e;
+}
 
-  egmopt::SweepArgs sw;
+CLI::App* add_sweep(CLI::App& app, egmopt::SweepArgs& sw) {
   auto* w = app.add_subcommand("sweep", "Run a sweep study (grids of gaps or operating conditions) from a study file");
   w->add_option("study", sw.study, "study file (TOML), e.g. studies/case1a_load_support.toml")->required();
   w->add_flag("--quiet", sw.quiet, "no progress display");
   w->add_option("--threads", sw.threads, "worker threads (0 = all cores)")->default_val(0);
+  return w;
+}
 
-  egmopt::OptimizeArgs op;
+CLI::App* add_optimize(CLI::App& app, egmopt::OptimizeArgs& op) {
   auto* o = app.add_subcommand("optimize", "Run an optimization study (design variables, objectives, algorithm) and export its Pareto front");
   o->add_option("study", op.study, "study file (TOML), e.g. studies/case3_water_balance.toml")->required();
   o->add_flag("--resume", op.resume, "continue a stopped study from its evaluation log (nothing finished is re-run)");
@@ -61,6 +71,20 @@ int main(int argc, char** argv) {
   o->add_option("--threads", op.threads, "worker threads (0 = all cores)")->default_val(0);
   o->add_option("--max-evaluations", op.max_evaluations, "override the study's budget of distinct designs")->default_val(0);
   o->add_flag("--quiet", op.quiet, "no progress bar");
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  egmopt::restart_with_huge_pages(argv);  // (returns at once when it does not apply)
+  CLI::App app{"egmopt - lateral lubricating interface of external gear machines: evaluate and optimize"};
+  app.require_subcommand(1);
+  Verbs v;
+  const CLI::App* g = add_geometry(app, v.geo);
+  const CLI::App* e = add_evaluate(app, v.ev);
+  const CLI::App* w = add_sweep(app, v.sw);
+  const CLI::App* o = add_optimize(app, v.op);
 
   try {
     app.parse(argc, argv);
@@ -69,10 +93,10 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
   try {
-    if (*g) return egmopt::run_geometry(geo, std::cout);
-    if (*e) return egmopt::run_evaluate(ev, std::cout);
-    if (*w) return egmopt::run_sweep(sw, std::cout);
-    if (*o) return egmopt::run_optimize(op, std::cout);
+    if (*g) return egmopt::run_geometry(v.geo, std::cout);
+    if (*e) return egmopt::run_evaluate(v.ev, std::cout);
+    if (*w) return egmopt::run_sweep(v.sw, std::cout);
+    if (*o) return egmopt::run_optimize(v.op, std::cout);
   } catch (const egm::InputError& err) {
     std::cerr << "egmopt: error: " << err.what() << '\n';
     return 2;
