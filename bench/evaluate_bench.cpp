@@ -33,8 +33,8 @@ void report_evaluation(benchmark::State& st, const egm::Result& r) {
   if (r.status != egm::EvalStatus::Converged) st.SkipWithError(r.message.c_str());
   st.counters["periods"] = r.periods;
   st.counters["film_solves"] = r.film_solves;
-  st.counters["P_W"] = r.metrics.total_power_w;
-  st.counters["hmin_um"] = r.metrics.h_min_m * 1e6;
+  st.counters["P_W"] = r.metrics.gaps[0].total_power_w;
+  st.counters["hmin_um"] = r.metrics.gaps[0].h_min_m * 1e6;
   st.counters["peak_rss_MB"] = peak_rss_mb();
   st.counters["faults_k"] = minor_faults_k();
 }
@@ -57,20 +57,20 @@ void BM_FullEvaluation(benchmark::State& st) {
   egm::Result r;
   for (auto _ : st) {
     r = egm::evaluate(d, op_at(static_cast<double>(st.range(2)), static_cast<double>(st.range(3))), o);
-    const double power = r.metrics.total_power_w;  // a copy: DoNotOptimize's "+m,r" asm on a struct member clobbered it here
+    const double power = r.metrics.gaps[0].total_power_w;  // a copy: DoNotOptimize's "+m,r" asm on a struct member clobbered it here
     benchmark::DoNotOptimize(power);
   }
   if (r.status == egm::EvalStatus::Failed) st.SkipWithError(r.message.c_str());
   const egm::Metrics& m = r.metrics;
   st.counters["periods"] = r.periods;
   st.counters["film_solves"] = r.film_solves;
-  st.counters["thermal_s"] = r.thermal_time_in_seconds;
-  st.counters["P_W"] = m.total_power_w;
-  st.counters["Q_mlpm"] = m.drain_leakage_m3_per_s * 6e7;
-  st.counters["hmin_um"] = m.h_min_m * 1e6;
-  st.counters["Tmax_C"] = o.thermal ? m.max_film_temperature_k - 273.15 : 0.0;
-  st.counters["Tmean_C"] = o.thermal ? m.mean_film_temperature_k - 273.15 : 0.0;
-  st.counters["balance"] = m.heat_balance_error;
+  st.counters["thermal_s"] = r.thermal_time_s;
+  st.counters["P_W"] = m.gaps[0].total_power_w;
+  st.counters["Q_mlpm"] = m.gaps[0].drain_leakage_m3_per_s * 6e7;
+  st.counters["hmin_um"] = m.gaps[0].h_min_m * 1e6;
+  st.counters["Tmax_C"] = o.thermal ? m.gaps[0].max_film_temperature_k - 273.15 : 0.0;
+  st.counters["Tmean_C"] = o.thermal ? m.gaps[0].mean_film_temperature_k - 273.15 : 0.0;
+  st.counters["balance"] = m.gaps[0].heat_balance_error;
   st.counters["peak_rss_MB"] = peak_rss_mb();
   st.counters["faults_k"] = minor_faults_k();
 }
@@ -97,10 +97,10 @@ void BM_FullEvaluationAfterAnotherDesign(benchmark::State& st) {
   for (auto _ : st) {
     st.PauseTiming();
     const egm::Result warm = egm::evaluate(other, op, o);
-    benchmark::DoNotOptimize(warm.metrics.total_power_w);
+    benchmark::DoNotOptimize(warm.metrics.gaps[0].total_power_w);
     st.ResumeTiming();
     r = egm::evaluate(d, op, o);
-    const double power = r.metrics.total_power_w;
+    const double power = r.metrics.gaps[0].total_power_w;
     benchmark::DoNotOptimize(power);
   }
   report_evaluation(st, r);
@@ -123,7 +123,7 @@ egm::Result timed_evaluation(benchmark::State& st, const egm::Design& d, const e
   egm::Result r;
   for (auto _ : st) {
     r = egm::evaluate(d, op, o);
-    const double power = r.metrics.total_power_w;
+    const double power = r.metrics.gaps[0].total_power_w;
     benchmark::DoNotOptimize(power);
   }
   report_evaluation(st, r);
@@ -146,8 +146,8 @@ void BM_ThermalDeformationEvaluation(benchmark::State& st) {
   if (!o.deformation) return;
   o.elastic = false;
   const egm::Result r = timed_deformation_evaluation(st, d, o);
-  st.counters["uT_min_um"] = r.metrics.thermal_deformation_min_m * 1e6;
-  st.counters["uT_max_um"] = r.metrics.thermal_deformation_max_m * 1e6;
+  st.counters["uT_min_um"] = r.metrics.gaps[0].thermal_deformation_min_m * 1e6;
+  st.counters["uT_max_um"] = r.metrics.gaps[0].thermal_deformation_max_m * 1e6;
 }
 BENCHMARK(BM_ThermalDeformationEvaluation)->Args({100, 1000, 0})->Args({100, 1000, 1})->ArgNames({"bar", "rpm", "jfo"})->Unit(benchmark::kSecond)->Iterations(1);
 
@@ -165,7 +165,7 @@ void BM_ElasticEvaluation(benchmark::State& st) {
   o.elastic = true;
   o.thermal_deformation = false;
   const egm::Result r = timed_deformation_evaluation(st, d, o);
-  st.counters["u_max_um"] = r.metrics.elastic_deformation_max_m * 1e6;
+  st.counters["u_max_um"] = r.metrics.gaps[0].elastic_deformation_max_m * 1e6;
 }
 BENCHMARK(BM_ElasticEvaluation)->Args({100, 1000})->Args({200, 2000})->ArgNames({"bar", "rpm"})->Unit(benchmark::kSecond)->Iterations(1);
 
@@ -185,7 +185,7 @@ void BM_AsymmetricEvaluation(benchmark::State& st) {
   const egm::Result r = timed_evaluation(st, d, op, o);
   st.counters["P_machine_W"] = r.metrics.machine_total_power_w;
   st.counters["hB_um"] = r.snapshot_state.hb_m * 1e6;
-  st.counters["TmaxB_C"] = o.thermal ? r.metrics.gap_b.max_film_temperature_k - 273.15 : 0.0;
+  st.counters["TmaxB_C"] = o.thermal ? r.metrics.gaps[1].max_film_temperature_k - 273.15 : 0.0;
 }
 BENCHMARK(BM_AsymmetricEvaluation)->Arg(0)->Arg(1)->ArgName("thermal")->Unit(benchmark::kSecond)->Iterations(1);
 

@@ -50,7 +50,7 @@ void BM_FilmSolve(benchmark::State& st) {
   if (!sol.summary.ok()) st.SkipWithError(sol.summary.BriefReport().c_str());
   st.counters["unknowns"] = sol.summary.unknowns;
   st.counters["picard_it"] = sol.summary.picard_iterations;
-  st.counters["factor_ms"] = sol.summary.factorization_time_in_seconds * 1e3;
+  st.counters["factor_ms"] = sol.summary.factorization_time_s * 1e3;
   st.counters["peak_rss_MB"] = peak_rss_mb();
   st.SetComplexityN(sol.summary.unknowns);
 }
@@ -78,7 +78,7 @@ void BM_FixedGapEvaluation(benchmark::State& st) {
   egm::FixedGapOptions o;
   for (auto _ : st) {
     auto r = egm::evaluate_fixed_gap(d, op, s, 0.05, o);
-    benchmark::DoNotOptimize(r.torque_nm);
+    benchmark::DoNotOptimize(r.torque_n_m);
   }
 }
 BENCHMARK(BM_FixedGapEvaluation)->Unit(benchmark::kMillisecond);

@@ -32,10 +32,10 @@ void report(benchmark::State& st, const egm::StructureSummary& s) {
   st.counters["dofs"] = s.dofs;
   st.counters["face_panels"] = s.face_panels;
   st.counters["back_panels"] = s.back_panels;
-  st.counters["mesh_s"] = s.mesh_time_in_seconds;
-  st.counters["factor_s"] = s.factorization_time_in_seconds;
-  st.counters["influence_s"] = s.influence_time_in_seconds;
-  st.counters["total_s"] = s.wall_time_in_seconds;
+  st.counters["mesh_s"] = s.mesh_time_s;
+  st.counters["factor_s"] = s.factorization_time_s;
+  st.counters["influence_s"] = s.influence_time_s;
+  st.counters["total_s"] = s.wall_time_s;
   st.counters["factor_nnz"] = s.factor_nonzeros;
   st.counters["factor_MB"] = s.factor_memory_mb;
   st.counters["peak_rss_MB"] = egm::fe::peak_rss_mb();
@@ -224,7 +224,7 @@ void BM_MeshConvergence(benchmark::State& st) {
       o.layers = r.layers;
       o.panel_cells = static_cast<int>(std::lround(2e-3 / r.h));
       const egm::BushingInfluence b = egm::bushing_influence(d, o);
-      r.seconds = b.summary.wall_time_in_seconds;
+      r.seconds = b.summary.wall_time_s;
       Eigen::VectorXd pf(b.face.panels()), pb(b.back.panels());
       for (int i = 0; i < b.face.panels(); ++i) pf[i] = L.face(b.face.centre_m[i]);
       double area = 0;

@@ -55,7 +55,7 @@ void print_fixed_gap_gears(const egm::FixedGapOptions& opt, const egm::FixedGapR
   }
   row("shear power", g0.shear_power_w, g1.shear_power_w, 1, "W");
   row("total power", g0.leakage_power_w + g0.shear_power_w, g1.leakage_power_w + g1.shear_power_w, 1, "W");
-  row("viscous torque", g0.torque_nm, g1.torque_nm, 1, "N m");
+  row("viscous torque", g0.torque_n_m, g1.torque_n_m, 1, "N m");
   row("film force", g0.film_force_n, g1.film_force_n, 1, "N");
 }
 
@@ -65,9 +65,9 @@ void print_fixed_gap_loads(const egm::FixedGapOptions& opt, const egm::FixedGapR
   char b[512];
   std::snprintf(b, sizeof b, "film force point   (%.3f, %.3f) mm; cavitated %.2f %% of the film; net flow error %.2e of drain leakage\n"
                 "asperity contact   %.4g N at (%.3f, %.3f) mm, %.2f %% of the film area, friction %.4g W\n",
-                r.film_force_point_m.x * 1e3, r.film_force_point_m.y * 1e3, 100 * r.cavitated_area_fraction, r.net_flow_error,
+                r.film_force_point_m.x * 1e3, r.film_force_point_m.y * 1e3, r.cavitated_area_percent, r.net_flow_error,
                 r.contact_force_n, r.contact_force_point_m.x * 1e3, r.contact_force_point_m.y * 1e3,
-                100 * r.contact_area_fraction, r.contact_friction_power_w);
+                r.contact_area_percent, r.contact_friction_power_w);
   out << b;
   if (opt.deformation) {
     std::snprintf(b, sizeof b, "EHD coupling       %s in %d iterations; deformation %.3f .. %.3f um\n",
@@ -102,31 +102,35 @@ void print_evaluation_status(const EvaluateArgs& a, const egm::Design& d, const 
                 o.thermal ? "on" : "off",
                 egm::to_string(r.status),
                 r.message.empty() ? "" : ": ", r.message.c_str(), r.periods, r.periodic_error, r.film_solves,
-                r.wall_time_in_seconds);
+                r.wall_time_s);
   out << b;
 }
 
 // The gap at the end of the period and over it.
 void print_gap(const egm::Result& r, std::ostream& out) {
   const egm::Metrics& m = r.metrics;
+  const egm::GapMetrics& g = m.gaps[0];
   char b[1600];
   std::snprintf(b, sizeof b,
                 "gap                h0 %.3f  h1 %.3f  h2 %.3f um (end of period); h min/avg/max %.3f / %.3f / %.3f um\n"
                 "                   GNI %.3f (max %.3f), Lambda %.2f, contact %.2f %%, cavitated %.2f %% of the film\n",
-                r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6, m.h_min_m * 1e6,
-                m.h_avg_m * 1e6, m.h_max_m * 1e6, m.gni, m.gni_max, m.lambda, m.contact_area_percent,
-                m.cavitated_area_percent);
+                r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6, g.h_min_m * 1e6,
+                g.h_avg_m * 1e6, g.h_max_m * 1e6, g.gni, g.gni_max, m.lambda, g.contact_area_percent,
+                g.cavitated_area_percent);
   out << b;
 }
 
 // The powers, the leakage and the torque of an interface and of the machine.
-void print_losses(const egm::Design& d, const egm::Metrics& m, std::ostream& out) {
+void print_losses(const egm::Metrics& m, std::ostream& out) {
   char b[1600];
-  // machine = interfaces x the interface, or (asymmetric) gap A + gap B
-  const double machine_shear = m.asymmetric ? m.gap_a.shear_power_w + m.gap_b.shear_power_w : m.shear_power_w * d.interfaces;
-  const double machine_leakage =
-      m.asymmetric ? m.gap_a.leakage_power_w + m.gap_b.leakage_power_w : m.leakage_power_w * d.interfaces;
-  const double machine_torque = m.machine_torque_lateral_nm;
+  const egm::GapMetrics& g = m.gaps[0];
+  // the machine: the sum over its gaps of count x the gap (Metrics)
+  double machine_shear = 0, machine_leakage = 0;
+  for (const egm::GapMetrics& x : m.gaps) {
+    machine_shear += x.count * x.shear_power_w;
+    machine_leakage += x.count * x.leakage_power_w;
+  }
+  const double machine_torque = m.machine_torque_lateral_n_m;
   std::snprintf(b, sizeof b,
                 "                       interface      machine\n"
                 "shear power        %10.4g   %10.4g  W\n"
@@ -135,11 +139,11 @@ void print_losses(const egm::Design& d, const egm::Metrics& m, std::ostream& out
                 "drain leakage      %10.4g   %10.4g  l/min   (eta_lat %.2e)\n"
                 "lateral torque     %10.4g   %10.4g  N m     (T_nd %.3g)\n"
                 "torque breakdown   ideal %.3g N m, lateral gaps %.3g, gear contact %.3g (eta_g 0.94); eta_hm %.4f without journal bearings\n",
-                m.shear_power_w, machine_shear, m.leakage_power_w, machine_leakage,
-                m.total_power_w, m.machine_total_power_w, m.drain_leakage_m3_per_s * 6e4,
-                m.machine_drain_leakage_m3_per_s * 6e4, m.eta_lat, m.torque_lateral_nm,
-                machine_torque, m.t_nd, m.torque_ideal_nm, machine_torque,
-                m.torque_gear_contact_nm, m.eta_hm);
+                g.shear_power_w, machine_shear, g.leakage_power_w, machine_leakage,
+                g.total_power_w, m.machine_total_power_w, g.drain_leakage_m3_per_s * 6e4,
+                m.machine_drain_leakage_m3_per_s * 6e4, m.eta_lat, g.torque_n_m,
+                machine_torque, m.t_nd, m.torque_ideal_n_m, machine_torque,
+                m.torque_gear_contact_n_m, m.eta_hm);
   out << b;
 }
 
@@ -150,17 +154,17 @@ void print_zoom_and_deformation(const egm::ModelOptions& o, const egm::Metrics& 
     std::snprintf(b, sizeof b,
                   "leakage power      with the mesh zones refined down to %.3g um cells (%d levels, %d fine solves, %.2f s); "
                   "the face grid alone: %.4g W%s\n",
-                  o.zoom.min_cell_m * 1e6, m.zoom_levels, m.zoom_fine_solves, m.zoom_time_s, m.face_grid_leakage_power_w,
+                  o.zoom.min_cell_m * 1e6, m.zoom_levels, m.zoom_fine_solves, m.zoom_time_s, m.gaps[0].face_grid_leakage_power_w,
                   m.zoom_failures ? " (refinement FAILED at some steps: see the message)" : "");
     out << b;
   }
   if (o.deformation && o.elastic) {
     std::snprintf(b, sizeof b, "elastic deformation %.3f .. %.3f um over the film (bushing + gears, + opens the gap)\n",
-                  m.elastic_deformation_min_m * 1e6, m.elastic_deformation_max_m * 1e6);
+                  m.gaps[0].elastic_deformation_min_m * 1e6, m.gaps[0].elastic_deformation_max_m * 1e6);
     out << b;
-    if (m.asymmetric) {
+    if (m.asymmetric()) {
       std::snprintf(b, sizeof b, "                   gap B %.3f .. %.3f um (solid bearing + gears' B faces)\n",
-                    m.gap_b.elastic_deformation_min_m * 1e6, m.gap_b.elastic_deformation_max_m * 1e6);
+                    m.gaps[1].elastic_deformation_min_m * 1e6, m.gaps[1].elastic_deformation_max_m * 1e6);
       out << b;
     }
   }
@@ -171,8 +175,8 @@ void print_zoom_and_deformation(const egm::ModelOptions& o, const egm::Metrics& 
 void print_asymmetric_gaps(const egm::Result& r, std::ostream& out) {
   const egm::Metrics& m = r.metrics;
   char b[1600];
-  const egm::GapMetrics& A = m.gap_a;
-  const egm::GapMetrics& B = m.gap_b;
+  const egm::GapMetrics& A = m.gaps[0];
+  const egm::GapMetrics& B = m.gaps[1];
   std::snprintf(b, sizeof b,
                 "asymmetric balance: gap A (floating block) above; gap B (solid bearing) h_B %.3f um (end of period)\n"
                 "                       gap A        gap B      machine\n"
@@ -188,8 +192,8 @@ void print_asymmetric_gaps(const egm::Result& r, std::ostream& out) {
                 B.h_avg_m * 1e6, B.h_max_m * 1e6, A.shear_power_w, B.shear_power_w, A.shear_power_w + B.shear_power_w,
                 A.leakage_power_w, B.leakage_power_w, A.leakage_power_w + B.leakage_power_w, A.total_power_w,
                 B.total_power_w, m.machine_total_power_w, A.drain_leakage_m3_per_s * 6e4,
-                B.drain_leakage_m3_per_s * 6e4, m.machine_drain_leakage_m3_per_s * 6e4, A.torque_nm, B.torque_nm,
-                A.torque_nm + B.torque_nm, A.film_force_n, B.film_force_n, A.contact_force_n, B.contact_force_n,
+                B.drain_leakage_m3_per_s * 6e4, m.machine_drain_leakage_m3_per_s * 6e4, A.torque_n_m, B.torque_n_m,
+                A.torque_n_m + B.torque_n_m, A.film_force_n, B.film_force_n, A.contact_force_n, B.contact_force_n,
                 A.contact_area_percent, B.contact_area_percent);
   out << b;
 }
@@ -197,29 +201,30 @@ void print_asymmetric_gaps(const egm::Result& r, std::ostream& out) {
 // The film temperature, the heat balance and the thermal deformation.
 void print_thermal(const egm::ModelOptions& o, const egm::OperatingCondition& op, const egm::Result& r, std::ostream& out) {
   const egm::Metrics& m = r.metrics;
+  const egm::GapMetrics& g = m.gaps[0];
   char b[1600];
   std::snprintf(b, sizeof b,
                 "film temperature   max %.2f C, mean %.2f C (inlet %.1f C); heat %.4g W = %.4g convected + %.4g into the "
                 "solids (balance error %.1e); %d updates, last change %.3g K, %.2f s\n",
-                m.max_film_temperature_k - 273.15, m.mean_film_temperature_k - 273.15, op.temperature_k - 273.15,
-                m.heat_generated_w, m.heat_convected_w, m.heat_to_solids_w, m.heat_balance_error, m.thermal_updates,
-                m.temperature_change_k, r.thermal_time_in_seconds);
+                g.max_film_temperature_k - 273.15, g.mean_film_temperature_k - 273.15, op.temperature_k - 273.15,
+                g.heat_generated_w, g.heat_convected_w, g.heat_to_solids_w, g.heat_balance_error, m.thermal_updates,
+                m.temperature_change_k, r.thermal_time_s);
   out << b;
-  if (m.asymmetric) {
+  if (m.asymmetric()) {
     std::snprintf(b, sizeof b, "                   gap B (solid bearing): max %.2f C, mean %.2f C (above: gap A)\n",
-                  m.gap_b.max_film_temperature_k - 273.15, m.gap_b.mean_film_temperature_k - 273.15);
+                  m.gaps[1].max_film_temperature_k - 273.15, m.gaps[1].mean_film_temperature_k - 273.15);
     out << b;
   }
   if (o.deformation && o.thermal) {
     std::snprintf(b, sizeof b,
                   "thermal deformation %.3f .. %.3f um over the film (+ opens the gap); face rise above the bulk: "
                   "bushing max %.2f K, gears max %.2f K; last change %.2g um\n",
-                  m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
+                  g.thermal_deformation_min_m * 1e6, g.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
                   m.gear_face_rise_max_k, m.thermal_deformation_change_m * 1e6);
     out << b;
-    if (m.asymmetric) {
+    if (m.asymmetric()) {
       std::snprintf(b, sizeof b, "                   gap B %.3f .. %.3f um (solid bearing + gears' B faces)\n",
-                    m.gap_b.thermal_deformation_min_m * 1e6, m.gap_b.thermal_deformation_max_m * 1e6);
+                    m.gaps[1].thermal_deformation_min_m * 1e6, m.gaps[1].thermal_deformation_max_m * 1e6);
       out << b;
     }
   }
@@ -243,7 +248,7 @@ void print_machine_of_both_gaps(const egm::FixedGapResult& r, const egm::FixedGa
                 "machine (gap A + gap B): total power %.4g W, drain leakage %.4g l/min, lateral torque %.4g N m\n"
                 "gears' axial balance: gap A %.5g N, gap B %.5g N (film + contact); F_A - F_B = %.4g N\n",
                 r.total_power_w() + rb.total_power_w(), (r.drain_leakage_m3_per_s + rb.drain_leakage_m3_per_s) * 6e4,
-                r.torque_nm + rb.torque_nm, fa, fb, fa - fb);
+                r.torque_n_m + rb.torque_n_m, fa, fb, fa - fb);
   out << b;
 }
 
@@ -259,9 +264,9 @@ void print_full_evaluation(const EvaluateArgs& a, const egm::Design& d, const eg
     out << "                   (the metrics below are the last period's; more periods: --max-periods "
         << 2 * a.max_periods << ")\n";
   print_gap(r, out);
-  print_losses(d, r.metrics, out);
+  print_losses(r.metrics, out);
   print_zoom_and_deformation(o, r.metrics, out);
-  if (r.metrics.asymmetric) print_asymmetric_gaps(r, out);  // (the table of print_losses: gap A)
+  if (r.metrics.asymmetric()) print_asymmetric_gaps(r, out);  // (the table of print_losses: gap A)
   if (o.thermal) print_thermal(o, op, r, out);
   out << "wrote              " << a.out_dir << "/summary.json, history.csv, fields.vtk, {h,p,theta,contact" << (o.thermal ? ",temperature" : "")
       << "}.png and mean_*.png\n";

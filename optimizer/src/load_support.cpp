@@ -50,7 +50,7 @@ json load_support_point(const SweepStudy& st, const egm::Design& base, const Gap
   const egm::FixedGapResult r = egm::evaluate_fixed_gap(d, st.op, s, st.angle_rad, egm::FixedGapOptions{});
   return json{{"rq_m", p.rq}, {"gap_m", p.h}, {"ok", r.ok}, {"message", r.message},
               {"fluid_force_n", r.film_force_n}, {"contact_force_n", r.contact_force_n},
-              {"contact_area_percent", 100 * r.contact_area_fraction}};
+              {"contact_area_percent", r.contact_area_percent}};
 }
 
 // The curves of one roughness: the fluid's and the asperities' force, and the

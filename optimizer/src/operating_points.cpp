@@ -91,22 +91,23 @@ egm::ModelOptions point_options(const SweepStudy& st, const OperatingPoint& p,
 // A point's result into the log's JSON (j: the point's settings).
 json point_result(json j, const egm::Result& r) {
   const egm::Metrics& m = r.metrics;
+  const egm::GapMetrics& g = m.gaps[0];
   j["status"] = egm::to_string(r.status);
   j["message"] = r.message;
-  j["wall_time_s"] = r.wall_time_in_seconds;
+  j["wall_time_s"] = r.wall_time_s;
   if (r.status == egm::EvalStatus::Failed) return j;  // no results of a failed state
   j["h_um"] = {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6};
-  j["h_min_um"] = m.h_min_m * 1e6;
-  j["h_avg_um"] = m.h_avg_m * 1e6;
-  j["gni"] = m.gni;
-  j["shear_power_w"] = m.shear_power_w;
-  j["leakage_power_w"] = m.leakage_power_w;
-  j["total_power_w"] = m.total_power_w;
+  j["h_min_um"] = g.h_min_m * 1e6;
+  j["h_avg_um"] = g.h_avg_m * 1e6;
+  j["gni"] = g.gni;
+  j["shear_power_w"] = g.shear_power_w;
+  j["leakage_power_w"] = g.leakage_power_w;
+  j["total_power_w"] = g.total_power_w;
   j["machine_total_power_w"] = m.machine_total_power_w;
   j["drain_leakage_l_per_min"] = m.machine_drain_leakage_m3_per_s * 6e4;
-  j["lateral_torque_nm"] = m.machine_torque_lateral_nm;
-  j["contact_area_percent"] = m.contact_area_percent;
-  j["cavitated_area_percent"] = m.cavitated_area_percent;
+  j["lateral_torque_n_m"] = m.machine_torque_lateral_n_m;
+  j["contact_area_percent"] = g.contact_area_percent;
+  j["cavitated_area_percent"] = g.cavitated_area_percent;
   j["t_nd"] = m.t_nd;
   return j;
 }
@@ -127,15 +128,25 @@ std::string num_text(double v) {
   return s.str();
 }
 
+// A logged point's value of a metric: under its name, or the name it had
+// before (a log written by an older egmopt resumes with all its columns).
+const char* old_name(const std::string& key) { return key == "lateral_torque_n_m" ? "lateral_torque_nm" : ""; }
+bool is_number(const json& j, const std::string& key) {
+  return (j.contains(key) && j[key].is_number()) || (j.contains(old_name(key)) && j[old_name(key)].is_number());
+}
+double value(const json& j, const std::string& key) {
+  return j.contains(key) ? j.value(key, 0.0) : j.value(old_name(key), 0.0);
+}
+
 // The plotted metrics: their axis labels and titles.
 const std::map<std::string, std::string> kPlotLabels = {{"drain_leakage_l_per_min", "drain leakage, machine [l/min]"},
                                                          {"total_power_w", "gap power loss per interface [W]"},
                                                          {"h_min_um", "minimum film thickness [um]"},
-                                                         {"lateral_torque_nm", "lateral-gap torque, machine [N m]"}};
+                                                         {"lateral_torque_n_m", "lateral-gap torque, machine [N m]"}};
 const std::map<std::string, std::string> kPlotTitles = {{"drain_leakage_l_per_min", "drain leakage"},
                                                          {"total_power_w", "power loss"},
                                                          {"h_min_um", "h min"},
-                                                         {"lateral_torque_nm", "lateral torque"}};
+                                                         {"lateral_torque_n_m", "lateral torque"}};
 
 using SeriesByMetric = std::map<std::string, std::map<std::string, egm::img::Series>>;  // metric -> label -> series
 
@@ -146,7 +157,7 @@ int write_operating_points_csv(const SweepStudy& st, const std::vector<Operating
                                std::map<std::string, json>& done, SeriesByMetric& plots) {
   std::ofstream csv(st.out_dir + "/operating_points.csv");
   const char* cols[] = {"h_min_um", "h_avg_um", "gni", "shear_power_w", "leakage_power_w", "total_power_w",
-                        "machine_total_power_w", "drain_leakage_l_per_min", "lateral_torque_nm", "contact_area_percent",
+                        "machine_total_power_w", "drain_leakage_l_per_min", "lateral_torque_n_m", "contact_area_percent",
                         "cavitated_area_percent", "t_nd"};
   csv << "model,speed_rpm,pressure_bar,status,h0_um,h1_um,h2_um";
   for (const char* c : cols) csv << ',' << c;
@@ -159,16 +170,16 @@ int write_operating_points_csv(const SweepStudy& st, const std::vector<Operating
     csv << p.model << ',' << p.rpm << ',' << p.bar << ',' << status;
     // (a failed point has no values: empty cells, never zeros)
     for (int k = 0; k < 3; ++k) csv << ',' << (j.contains("h_um") ? num_text(j["h_um"][k].get<double>()) : "");
-    for (const char* c : cols) csv << ',' << (j.contains(c) && j[c].is_number() ? num_text(j[c].get<double>()) : "");
+    for (const char* c : cols) csv << ',' << (is_number(j, c) ? num_text(value(j, c)) : "");
     csv << ",\"" << j.value("message", std::string()) << "\"\n";
     if (status == "failed") continue;
     char lab[64];
     std::snprintf(lab, sizeof lab, "%s, %.0f rpm", p.model == "mixed" ? "mixed" : "full film", p.rpm);
-    for (const char* c : {"drain_leakage_l_per_min", "total_power_w", "h_min_um", "lateral_torque_nm"}) {
+    for (const char* c : {"drain_leakage_l_per_min", "total_power_w", "h_min_um", "lateral_torque_n_m"}) {
       egm::img::Series& se = plots[c][lab];
       se.label = lab;
       se.x.push_back(p.bar);
-      se.y.push_back(j.value(c, 0.0));
+      se.y.push_back(value(j, c));
     }
   }
   return failed;
@@ -206,7 +217,7 @@ int run_operating_points(const SweepStudy& st, const egm::Design& base, const Sw
   SeriesByMetric plots;
   const int failed = write_operating_points_csv(st, pts, done, plots);
   write_operating_point_plots(st, base, plots);
-  out << "wrote " << st.out_dir << "/operating_points.csv, {drain_leakage_l_per_min,total_power_w,h_min_um,lateral_torque_nm}.png, results.jsonl";
+  out << "wrote " << st.out_dir << "/operating_points.csv, {drain_leakage_l_per_min,total_power_w,h_min_um,lateral_torque_n_m}.png, results.jsonl";
   if (failed) out << " (" << failed << " points failed; reasons in the CSV)";
   out << '\n';
   return failed ? 1 : 0;

@@ -21,8 +21,13 @@ const std::vector<std::string>& metric_names() {
       "machine_total_power_w",  "drain_leakage_lpm",     "machine_drain_leakage_lpm", "gni",
       "gni_max",                "h_min_um",              "h_avg_um",              "h_max_um",
       "lambda",                 "contact_area_percent",  "cavitated_area_percent", "net_flow_error",
-      "torque_lateral_nm",      "t_nd",                  "eta_lat",               "eta_hm"};
+      "torque_lateral_n_m",     "t_nd",                  "eta_lat",               "eta_hm"};
   return names;
+}
+
+const std::map<std::string, std::string>& renamed_metrics() {
+  static const std::map<std::string, std::string> renamed = {{"torque_lateral_nm", "torque_lateral_n_m"}};
+  return renamed;
 }
 
 // ------------------------------------------------------------------ Evaluator
@@ -50,8 +55,10 @@ EvalRecord from_json(const json& j) {
   r.status = j.at("status").get<std::string>();
   r.message = j.value("message", "");
   r.seconds = j.value("seconds", 0.0);
-  for (const auto& [k, v] : j.at("metrics").items())
-    r.metrics[k] = v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [k, v] : j.at("metrics").items()) {
+    const auto renamed = renamed_metrics().find(k);  // (a log written before a metric's renaming)
+    r.metrics[renamed == renamed_metrics().end() ? k : renamed->second] = v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  }
   return r;
 }
 }  // namespace

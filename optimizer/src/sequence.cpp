@@ -103,10 +103,10 @@ json leg_json(const SweepStudy& st, const SweepStudy::Leg& leg, const egm::Desig
     conds.push_back({{"pressure_bar", bar}, {"nose_pressure_percent", nose}, {"status", egm::to_string(r.status)}, {"message", r.message},
                      {"start_h_um", {r.start_state.h0_m * 1e6, r.start_state.h1_m * 1e6, r.start_state.h2_m * 1e6}},
                      {"h_um", {r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6}},
-                     {"h_avg_um", r.metrics.h_avg_m * 1e6}, {"h_min_um", r.metrics.h_min_m * 1e6},
+                     {"h_avg_um", r.metrics.gaps[0].h_avg_m * 1e6}, {"h_min_um", r.metrics.gaps[0].h_min_m * 1e6},
                      {"periods", r.periods}, {"periodic_error", r.periodic_error},
-                     {"max_friction_n", fmax}, {"total_power_w", r.metrics.total_power_w},
-                     {"wall_time_s", r.wall_time_in_seconds}});
+                     {"max_friction_n", fmax}, {"total_power_w", r.metrics.gaps[0].total_power_w},
+                     {"wall_time_s", r.wall_time_s}});
   }
   return json{{"leg", leg.name}, {"ok", ok}, {"conditions", conds},
               {"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};

@@ -145,6 +145,7 @@ StudyOutcome run_optimization(const OptimizationStudy& st, const OptimizeArgs& a
   session.on_progress = [&bar](const Progress& p) { bar.iteration(p); };
   evaluator->on_evaluation = [&bar](std::size_t done, std::size_t total) { bar.evaluation(done, total); };
 
+  for (const std::string& n : st.notices) out << "notice: " << n << '\n';
   out << st.name << ": " << alg->name() << " on " << space.dimension() << " variables, " << st.conditions.size()
       << " operating condition(s), " << st.objectives.size() << " objective(s), budget " << budget << " designs\n";
   // The nominal design first: it anchors the hypervolume reference and the plot.

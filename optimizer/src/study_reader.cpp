@@ -112,13 +112,29 @@ Aggregate read_aggregate(const egm::TomlReader& t, const std::vector<NamedCondit
   return a;
 }
 
-std::vector<ObjectiveSpec> read_objectives(const egm::TomlReader& r, const std::vector<NamedCondition>& conds) {
+// A table's metric: one of metric_names(), or a renamed one's old name (read
+// as the new, with a notice).
+std::string read_metric(const egm::TomlReader& t, std::vector<std::string>& notices) {
+  if (t.has("metric")) {
+    const std::string name = t.string("metric", "a metric name");
+    const auto renamed = renamed_metrics().find(name);
+    if (renamed != renamed_metrics().end()) {
+      notices.push_back(t.where("metric") + ": \"" + name + "\" is now \"" + renamed->second +
+                        "\" (read as that; the old name will go)");
+      return renamed->second;
+    }
+  }
+  return t.choice("metric", metric_names());
+}
+
+std::vector<ObjectiveSpec> read_objectives(const egm::TomlReader& r, const std::vector<NamedCondition>& conds,
+                                           std::vector<std::string>& notices) {
   const std::vector<egm::TomlReader> tables = r.tables("objectives");
   if (tables.empty()) r.fail("objectives", "expected at least one [[objectives]] table");
   std::vector<ObjectiveSpec> objectives;
   for (const auto& t : tables) {
     ObjectiveSpec o;
-    o.metric = t.choice("metric", metric_names());
+    o.metric = read_metric(t, notices);
     o.aggregate = read_aggregate(t, conds, "sum");
     t.finish();
     objectives.push_back(o);
@@ -127,9 +143,10 @@ std::vector<ObjectiveSpec> read_objectives(const egm::TomlReader& r, const std::
 }
 
 // One [[constraints]] table: a metric's aggregate with a min and/or a max.
-ConstraintSpec read_constraint(const egm::TomlReader& t, const std::vector<NamedCondition>& conds) {
+ConstraintSpec read_constraint(const egm::TomlReader& t, const std::vector<NamedCondition>& conds,
+                               std::vector<std::string>& notices) {
   ConstraintSpec c;
-  c.metric = t.choice("metric", metric_names());
+  c.metric = read_metric(t, notices);
   c.aggregate = read_aggregate(t, conds, "min");
   c.has_min = t.has("min");
   c.has_max = t.has("max");
@@ -141,9 +158,10 @@ ConstraintSpec read_constraint(const egm::TomlReader& t, const std::vector<Named
   return c;
 }
 
-std::vector<ConstraintSpec> read_constraints(const egm::TomlReader& r, const std::vector<NamedCondition>& conds) {
+std::vector<ConstraintSpec> read_constraints(const egm::TomlReader& r, const std::vector<NamedCondition>& conds,
+                                             std::vector<std::string>& notices) {
   std::vector<ConstraintSpec> constraints;
-  for (const auto& t : r.tables("constraints")) constraints.push_back(read_constraint(t, conds));
+  for (const auto& t : r.tables("constraints")) constraints.push_back(read_constraint(t, conds, notices));
   return constraints;
 }
 
@@ -248,8 +266,8 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
   read_study_table(r, fs::path(path).parent_path(), s);
   s.conditions = read_conditions(r);
   s.variables = read_variables(r);
-  s.objectives = read_objectives(r, s.conditions);
-  s.constraints = read_constraints(r, s.conditions);
+  s.objectives = read_objectives(r, s.conditions, s.notices);
+  s.constraints = read_constraints(r, s.conditions, s.notices);
   read_algorithm_table(r, s);
   if (auto t = r.table_opt("model")) s.model = read_model_table(*t);
   r.finish();

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "egm/io.hpp"
+#include "renamed_keys.hpp"
 
 namespace egm::io {
 
@@ -13,7 +14,7 @@ using nlohmann::json;
 static json summary_json(const FilmSummary& s) {
   return {{"status", to_string(s.status)}, {"message", s.message}, {"unknowns", s.unknowns},
           {"picard_iterations", s.picard_iterations}, {"linear_iterations", s.linear_iterations},
-          {"residual", s.residual}, {"wall_time_s", s.wall_time_in_seconds}};
+          {"residual", s.residual}, {"wall_time_s", s.wall_time_s}};
 }
 
 namespace {
@@ -24,14 +25,14 @@ json interface_json(const FixedGapResult& r) {
           {"leakage_power_w", r.leakage_power_w},
           {"shear_power_w", r.shear_power_w},
           {"total_power_w", r.total_power_w()},
-          {"torque_nm", r.torque_nm},
+          {"torque_n_m", r.torque_n_m},
           {"film_force_n", r.film_force_n},
           {"film_force_point_mm", {r.film_force_point_m.x * 1e3, r.film_force_point_m.y * 1e3}},
           {"net_flow_error", r.net_flow_error},
-          {"cavitated_area_percent", 100 * r.cavitated_area_fraction},
+          {"cavitated_area_percent", r.cavitated_area_percent},
           {"contact_force_n", r.contact_force_n},
           {"contact_force_point_mm", {r.contact_force_point_m.x * 1e3, r.contact_force_point_m.y * 1e3}},
-          {"contact_area_percent", 100 * r.contact_area_fraction},
+          {"contact_area_percent", r.contact_area_percent},
           {"contact_friction_power_w", r.contact_friction_power_w},
           {"total_force_n", r.film_force_n + r.contact_force_n}};
 }
@@ -62,9 +63,9 @@ json gear_json(const GearGapResult& G, int g) {
           {"leakage_power_zoom", {{"ok", G.zoom.ok}, {"message", G.zoom.message},
                                   {"zones", G.zoom.zones.size()}, {"levels", G.zoom.levels},
                                   {"fine_solves", G.zoom.fine_solves},
-                                  {"wall_time_s", G.zoom.wall_time_in_seconds}}},
+                                  {"wall_time_s", G.zoom.wall_time_s}}},
           {"shear_power_w", G.shear_power_w},
-          {"torque_nm", G.torque_nm},
+          {"torque_n_m", G.torque_n_m},
           {"film_force_n", G.film_force_n},
           {"film_force_point_mm", {G.film_force_point_m.x * 1e3, G.film_force_point_m.y * 1e3}},
           {"net_mass_error_kg_per_s", G.net_mass_error_kg_per_s},
@@ -91,7 +92,7 @@ json fixed_gap_summary(const Design& d, const OperatingCondition& op, const Bush
                     {"leakage_power_w", r.leakage_power_w * r.interfaces},
                     {"shear_power_w", r.shear_power_w * r.interfaces},
                     {"total_power_w", r.total_power_w() * r.interfaces},
-                    {"torque_nm", r.torque_nm * r.interfaces}};
+                    {"torque_n_m", r.torque_n_m * r.interfaces}};
   for (int g = 0; g < 2; ++g) j["gears"].push_back(gear_json(r.gears[g], g));
   return j;
 }
@@ -145,7 +146,7 @@ void write_fixed_gap_outputs(const std::string& dir, const Design& d, const Oper
   {
     std::ofstream out(dir + "/summary.json");
     if (!out) throw std::runtime_error("cannot write '" + dir + "/summary.json'");
-    out << fixed_gap_summary(d, op, s, phi, r).dump(2) << '\n';
+    out << with_old_keys(fixed_gap_summary(d, op, s, phi, r)).dump(2) << '\n';
   }
   const GearPair pair(d.gears);
   const double sigma = std::hypot(d.gears.roughness_rq_m, d.bushing.roughness_rq_m);

@@ -175,10 +175,10 @@ TEST(EvaluateCli, AsymmetricMachineReportsBothGaps) {
   const egm::Result r = egm::evaluate(egm::load_design(kSrc + "/designs/case2_asymmetric.toml"), op, o);
   ASSERT_EQ(r.status, egm::EvalStatus::Converged) << r.message;
   constexpr double kRelTol = 1e-12;
-  EXPECT_NEAR(b["shear_power_w"].get<double>() / r.metrics.gap_b.shear_power_w, 1.0, kRelTol);
-  EXPECT_NEAR(b["leakage_power_w"].get<double>() / r.metrics.gap_b.leakage_power_w, 1.0, kRelTol);
-  EXPECT_NEAR(b["drain_leakage_l_per_min"].get<double>() / (r.metrics.gap_b.drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
-  EXPECT_NEAR(a["total_power_w"].get<double>() / r.metrics.gap_a.total_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(b["shear_power_w"].get<double>() / r.metrics.gaps[1].shear_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(b["leakage_power_w"].get<double>() / r.metrics.gaps[1].leakage_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(b["drain_leakage_l_per_min"].get<double>() / (r.metrics.gaps[1].drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
+  EXPECT_NEAR(a["total_power_w"].get<double>() / r.metrics.gaps[0].total_power_w, 1.0, kRelTol);
   EXPECT_NEAR(j["machine"]["total_power_w"].get<double>() / r.metrics.machine_total_power_w, 1.0, kRelTol);
   EXPECT_NEAR(j["end_state_hb_um"].get<double>() / (r.snapshot_state.hb_m * 1e6), 1.0, kRelTol);
   // the gears float between the gaps: over the period their loads balance

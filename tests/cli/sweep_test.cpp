@@ -196,7 +196,7 @@ TEST(Sweep, OperatingPointsEndToEnd) {
   const fs::path log = out.string() + ".log";
   ASSERT_EQ(run("sweep " + study + " --quiet", log), 0) << read(log);
   for (const char* f : {"operating_points.csv", "drain_leakage_l_per_min.png", "total_power_w.png", "h_min_um.png",
-                        "lateral_torque_nm.png", "results.jsonl"})
+                        "lateral_torque_n_m.png", "results.jsonl"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const auto rows = csv_rows(out / "operating_points.csv");
   ASSERT_EQ(rows.size(), 2u);
@@ -205,9 +205,9 @@ TEST(Sweep, OperatingPointsEndToEnd) {
     const egm::Result r = evaluate_like_the_sweep(design, std::stod(row.at("pressure_bar")));
     ASSERT_EQ(r.status, egm::EvalStatus::Converged);
     constexpr double kRelTol = 1e-5;  // the CSV's 6 digits
-    EXPECT_NEAR(std::stod(row.at("total_power_w")) / r.metrics.total_power_w, 1.0, kRelTol);
+    EXPECT_NEAR(std::stod(row.at("total_power_w")) / r.metrics.gaps[0].total_power_w, 1.0, kRelTol);
     EXPECT_NEAR(std::stod(row.at("drain_leakage_l_per_min")) / (r.metrics.machine_drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
-    EXPECT_NEAR(std::stod(row.at("lateral_torque_nm")) / r.metrics.machine_torque_lateral_nm, 1.0, kRelTol);
+    EXPECT_NEAR(std::stod(row.at("lateral_torque_n_m")) / r.metrics.machine_torque_lateral_n_m, 1.0, kRelTol);
   }
   ASSERT_EQ(run("sweep " + study + " --quiet", log), 0);
   EXPECT_NE(read(log).find("2 already done"), std::string::npos) << read(log);
@@ -245,9 +245,9 @@ TEST(Sweep, AsymmetricMachineSweepsBothGaps) {
   ASSERT_EQ(rows.size(), 1u);
   const egm::Result r = evaluate_like_the_sweep(design, 62.1);
   ASSERT_EQ(r.status, egm::EvalStatus::Converged) << r.message;
-  ASSERT_TRUE(r.metrics.asymmetric);
+  ASSERT_TRUE(r.metrics.asymmetric());
   const egm::Metrics& m = r.metrics;
-  EXPECT_NEAR(std::stod(rows[0].at("machine_total_power_w")) / (m.gap_a.total_power_w + m.gap_b.total_power_w), 1.0, 1e-5);
-  EXPECT_NEAR(std::stod(rows[0].at("lateral_torque_nm")) / (m.gap_a.torque_nm + m.gap_b.torque_nm), 1.0, 1e-5);
-  EXPECT_GT(m.gap_b.torque_nm, 0.1 * m.gap_a.torque_nm);  // (so that interfaces x gap A would be caught)
+  EXPECT_NEAR(std::stod(rows[0].at("machine_total_power_w")) / (m.gaps[0].total_power_w + m.gaps[1].total_power_w), 1.0, 1e-5);
+  EXPECT_NEAR(std::stod(rows[0].at("lateral_torque_n_m")) / (m.gaps[0].torque_n_m + m.gaps[1].torque_n_m), 1.0, 1e-5);
+  EXPECT_GT(m.gaps[1].torque_n_m, 0.1 * m.gaps[0].torque_n_m);  // (so that interfaces x gap A would be caught)
 }

@@ -95,7 +95,7 @@ TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
   const Result r = evaluate(d, case2_op(), o);
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   ASSERT_EQ(r.last_period.size(), static_cast<std::size_t>(o.steps_per_period));
-  ASSERT_TRUE(r.metrics.asymmetric);
+  ASSERT_TRUE(r.metrics.asymmetric());
   double worst_block = 0, worst_gear = 0;
   for (const StepRecord& s : r.last_period) {
     worst_block = std::max(worst_block, s.block_residual);
@@ -108,15 +108,15 @@ TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
     EXPECT_EQ(s.verified_residual, std::max(s.block_residual, s.gear_residual));
     // the gears' balance from the recorded loads (the verifying evaluation's):
     // F_A - F_B within the step tolerance of the balance force
-    const double fa = s.film.force_n + s.contact.force_n, fb = s.film_force_b_n + s.contact_force_b_n;
+    const double fa = s.film.force_n + s.contact.force_n, fb = s.gaps[1].film_force_n + s.gaps[1].contact_force_n;
     EXPECT_LE(std::abs(fa - fb) / s.balance.force_n, o.step_tolerance);
     EXPECT_GT(s.hb_m, 0);
-    EXPECT_GT(s.h_min_b_m, 0);
+    EXPECT_GT(s.gaps[1].h_min_m, 0);
     // gap B is uniform (nominal gears: no shaping): h_B everywhere, h_B the
     // step's final state, h_min/max at its last evaluation (they differ by
     // the last accepted correction, < 1e-3 of the gap)
-    EXPECT_EQ(s.h_min_b_m, s.h_max_b_m);
-    EXPECT_NEAR(s.h_min_b_m, s.hb_m, 1e-3 * s.hb_m);
+    EXPECT_EQ(s.gaps[1].h_min_m, s.gaps[1].h_max_m);
+    EXPECT_NEAR(s.gaps[1].h_min_m, s.hb_m, 1e-3 * s.hb_m);
   }
   std::printf("last period: largest block residual %.2e, gears' %.2e (step tolerance %.0e)\n", worst_block, worst_gear,
               o.step_tolerance);
@@ -126,10 +126,10 @@ TEST(Asymmetric, Case2ConvergesWithBothGapsInBalance) {
   // gap B has losses of its own (the machine's are gap A's + gap B's: the
   // command line's test holds summary.json to this result)
   const Metrics& m = r.metrics;
-  EXPECT_GT(m.gap_b.drain_leakage_m3_per_s, 0);
-  EXPECT_GT(m.gap_b.shear_power_w, 0);
-  EXPECT_NEAR(m.gap_a.film_force_n + m.gap_a.contact_force_n, m.gap_b.film_force_n + m.gap_b.contact_force_n,
-              1e-2 * m.gap_b.film_force_n);
+  EXPECT_GT(m.gaps[1].drain_leakage_m3_per_s, 0);
+  EXPECT_GT(m.gaps[1].shear_power_w, 0);
+  EXPECT_NEAR(m.gaps[0].film_force_n + m.gaps[0].contact_force_n, m.gaps[1].film_force_n + m.gaps[1].contact_force_n,
+              1e-2 * m.gaps[1].film_force_n);
 }
 
 // (2) The solid side responds to the balance: a uniform gap B carries, apart
@@ -150,20 +150,20 @@ TEST(Asymmetric, LargerBalanceAreaClosesTheSolidSideGap) {
   ASSERT_EQ(r0.status, EvalStatus::Converged) << r0.message;
   ASSERT_EQ(r1.status, EvalStatus::Converged) << r1.message;
   std::printf("h_B %.4f -> %.4f um, gap B contact %.1f -> %.1f N, film %.1f -> %.1f N\n", mean_hb(r0) * 1e6,
-              mean_hb(r1) * 1e6, r0.metrics.gap_b.contact_force_n, r1.metrics.gap_b.contact_force_n,
-              r0.metrics.gap_b.film_force_n, r1.metrics.gap_b.film_force_n);
-  EXPECT_GT(r1.metrics.gap_b.contact_force_n, r0.metrics.gap_b.contact_force_n);
+              mean_hb(r1) * 1e6, r0.metrics.gaps[1].contact_force_n, r1.metrics.gaps[1].contact_force_n,
+              r0.metrics.gaps[1].film_force_n, r1.metrics.gaps[1].film_force_n);
+  EXPECT_GT(r1.metrics.gaps[1].contact_force_n, r0.metrics.gaps[1].contact_force_n);
   // closed form: without friction the block's axial balance gives F_A =
   // balance - face loads (unchanged), the gears' F_B = F_A, so gap B's load
   // grows by exactly the added balance force 0.05 A_HP (p_out - p_case)
   const double dbal = 0.05 / 1.05 * d.bushing.balance.hp_area_m2 * (case2_op().outlet_pressure_pa - kAtmosphere_Pa);
-  const double dfb = (r1.metrics.gap_b.film_force_n + r1.metrics.gap_b.contact_force_n) -
-                     (r0.metrics.gap_b.film_force_n + r0.metrics.gap_b.contact_force_n);
+  const double dfb = (r1.metrics.gaps[1].film_force_n + r1.metrics.gaps[1].contact_force_n) -
+                     (r0.metrics.gaps[1].film_force_n + r0.metrics.gaps[1].contact_force_n);
   // measured 9.5e-6 (both states' equilibria hold to the step tolerance, 1e-4 of the balance force)
   EXPECT_NEAR(dfb / dbal, 1.0, 3e-5) << dfb << " N against " << dbal << " N";
   EXPECT_LT(mean_hb(r1), mean_hb(r0));
-  EXPECT_GT(r1.metrics.gap_b.film_force_n + r1.metrics.gap_b.contact_force_n,
-            r0.metrics.gap_b.film_force_n + r0.metrics.gap_b.contact_force_n);
+  EXPECT_GT(r1.metrics.gaps[1].film_force_n + r1.metrics.gaps[1].contact_force_n,
+            r0.metrics.gaps[1].film_force_n + r0.metrics.gaps[1].contact_force_n);
 }
 
 // (4) Symmetric designs take the symmetric path: no gap B anywhere.
@@ -176,9 +176,13 @@ TEST(Asymmetric, SymmetricDesignHasNoGapB) {
   o.max_periods = 2;
   const Result r = evaluate(d, op, o);
   ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
-  EXPECT_FALSE(r.metrics.asymmetric);
-  EXPECT_EQ(r.metrics.gap_b.total_power_w, 0);
-  for (const StepRecord& s : r.history) EXPECT_EQ(s.hb_m, 0);
+  EXPECT_FALSE(r.metrics.asymmetric());
+  EXPECT_EQ(r.metrics.gaps.size(), 1u);  // the interface only, counted d.interfaces times
+  EXPECT_EQ(r.metrics.gaps[0].count, d.interfaces);
+  for (const StepRecord& s : r.history) {
+    EXPECT_EQ(s.hb_m, 0);
+    EXPECT_EQ(s.gaps.size(), 1u);
+  }
 }
 
 // (5) The fixed-gap what-if of gap B (FixedGapOptions::solid_bearing_gap)

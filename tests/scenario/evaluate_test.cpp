@@ -50,15 +50,15 @@ TEST(Evaluate, Case1BPeriodicStateHoldsWhenCheckedIndependently) {
   // (measured: total power 4.8e-4, drain leakage 1.4e-4 apart, peak film
   // temperature 0.051 K; the temperatures were updated once in between)
   std::printf("  re-marched period against the last: total power %.2e, drain leakage %.2e, peak film temperature %.3f K\n",
-              again.metrics.total_power_w / r.metrics.total_power_w - 1,
-              again.metrics.drain_leakage_m3_per_s / r.metrics.drain_leakage_m3_per_s - 1,
-              again.metrics.max_film_temperature_k - r.metrics.max_film_temperature_k);
-  EXPECT_NEAR(again.metrics.total_power_w / r.metrics.total_power_w, 1.0, 1e-3);
-  EXPECT_NEAR(again.metrics.drain_leakage_m3_per_s / r.metrics.drain_leakage_m3_per_s, 1.0, 4e-4);
-  EXPECT_NEAR(again.metrics.max_film_temperature_k, r.metrics.max_film_temperature_k, 0.15);
-  EXPECT_GT(r.metrics.drain_leakage_m3_per_s, 0);
-  EXPECT_LE(r.metrics.h_min_m, r.metrics.h_avg_m);
-  EXPECT_LE(r.metrics.h_avg_m, r.metrics.h_max_m);
+              again.metrics.gaps[0].total_power_w / r.metrics.gaps[0].total_power_w - 1,
+              again.metrics.gaps[0].drain_leakage_m3_per_s / r.metrics.gaps[0].drain_leakage_m3_per_s - 1,
+              again.metrics.gaps[0].max_film_temperature_k - r.metrics.gaps[0].max_film_temperature_k);
+  EXPECT_NEAR(again.metrics.gaps[0].total_power_w / r.metrics.gaps[0].total_power_w, 1.0, 1e-3);
+  EXPECT_NEAR(again.metrics.gaps[0].drain_leakage_m3_per_s / r.metrics.gaps[0].drain_leakage_m3_per_s, 1.0, 4e-4);
+  EXPECT_NEAR(again.metrics.gaps[0].max_film_temperature_k, r.metrics.gaps[0].max_film_temperature_k, 0.15);
+  EXPECT_GT(r.metrics.gaps[0].drain_leakage_m3_per_s, 0);
+  EXPECT_LE(r.metrics.gaps[0].h_min_m, r.metrics.gaps[0].h_avg_m);
+  EXPECT_LE(r.metrics.gaps[0].h_avg_m, r.metrics.gaps[0].h_max_m);
 }
 
 // The check above can fail: a state that is not periodic (the end state
@@ -106,11 +106,11 @@ TEST(Evaluate, ContactFrictionPowerIsTheQuadratureOfTheContactField) {
   }
   const StepRecord& last = r.last_period.back();
   ASSERT_GT(P, 0);  // (the thin corner is in contact at this condition)
-  EXPECT_NEAR(last.contact_friction_power_w / P, 1.0, 1e-12);
-  EXPECT_LT(last.contact_friction_power_w, last.shear_power_w);
+  EXPECT_NEAR(last.gaps[0].contact_friction_power_w / P, 1.0, 1e-12);
+  EXPECT_LT(last.gaps[0].contact_friction_power_w, last.gaps[0].shear_power_w);
   double mean = 0;
-  for (const StepRecord& s : r.last_period) mean += s.contact_friction_power_w / static_cast<double>(r.last_period.size());
-  EXPECT_NEAR(r.metrics.contact_friction_power_w / mean, 1.0, 1e-12);
+  for (const StepRecord& s : r.last_period) mean += s.gaps[0].contact_friction_power_w / static_cast<double>(r.last_period.size());
+  EXPECT_NEAR(r.metrics.gaps[0].contact_friction_power_w / mean, 1.0, 1e-12);
 }
 
 // More HP balance area presses the bushing harder: a thinner film, less
@@ -123,9 +123,9 @@ TEST(Evaluate, LargerBalanceAreaThinsTheGap) {
   const Result b = evaluate(d, op_at(100, 1000), o);
   ASSERT_EQ(a.status, EvalStatus::Converged) << a.message;
   ASSERT_EQ(b.status, EvalStatus::Converged) << b.message;
-  EXPECT_LT(b.metrics.h_avg_m, a.metrics.h_avg_m);
-  EXPECT_LT(b.metrics.drain_leakage_m3_per_s, a.metrics.drain_leakage_m3_per_s);
-  EXPECT_GT(b.metrics.shear_power_w, a.metrics.shear_power_w);
+  EXPECT_LT(b.metrics.gaps[0].h_avg_m, a.metrics.gaps[0].h_avg_m);
+  EXPECT_LT(b.metrics.gaps[0].drain_leakage_m3_per_s, a.metrics.gaps[0].drain_leakage_m3_per_s);
+  EXPECT_GT(b.metrics.gaps[0].shear_power_w, a.metrics.gaps[0].shear_power_w);
 }
 
 // Bad settings come back as a failed result with the reason, not an exception.
@@ -162,13 +162,13 @@ TEST(Evaluate, CommandWritesSummaryHistoryAndMaps) {
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   const auto& jf = j["interface"];
   constexpr double kRelTol = 1e-12;  // (JSON keeps 17 digits; the same computation)
-  EXPECT_NEAR(jf["shear_power_w"].get<double>() / r.metrics.shear_power_w, 1.0, kRelTol);
-  EXPECT_NEAR(jf["contact_friction_power_w"].get<double>() / r.metrics.contact_friction_power_w, 1.0, kRelTol);
-  EXPECT_NEAR(jf["leakage_power_w"].get<double>() / r.metrics.leakage_power_w, 1.0, kRelTol);
-  EXPECT_NEAR(jf["total_power_w"].get<double>() / r.metrics.total_power_w, 1.0, kRelTol);
-  EXPECT_NEAR(jf["drain_leakage_l_per_min"].get<double>() / (r.metrics.drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
-  EXPECT_NEAR(j["gap"]["h_min_um"].get<double>() / (r.metrics.h_min_m * 1e6), 1.0, kRelTol);
-  EXPECT_NEAR(j["gap"]["gni_mean"].get<double>() / r.metrics.gni, 1.0, kRelTol);
+  EXPECT_NEAR(jf["shear_power_w"].get<double>() / r.metrics.gaps[0].shear_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["contact_friction_power_w"].get<double>() / r.metrics.gaps[0].contact_friction_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["leakage_power_w"].get<double>() / r.metrics.gaps[0].leakage_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["total_power_w"].get<double>() / r.metrics.gaps[0].total_power_w, 1.0, kRelTol);
+  EXPECT_NEAR(jf["drain_leakage_l_per_min"].get<double>() / (r.metrics.gaps[0].drain_leakage_m3_per_s * 6e4), 1.0, kRelTol);
+  EXPECT_NEAR(j["gap"]["h_min_um"].get<double>() / (r.metrics.gaps[0].h_min_m * 1e6), 1.0, kRelTol);
+  EXPECT_NEAR(j["gap"]["gni_mean"].get<double>() / r.metrics.gaps[0].gni, 1.0, kRelTol);
   EXPECT_NEAR(j["machine"]["total_power_w"].get<double>() / r.metrics.machine_total_power_w, 1.0, kRelTol);
   // The leakage power with the mesh zones refined, and the face grid's alone:
   // the face grid misses the flow of the lands narrower than a cell, which

@@ -75,11 +75,23 @@ bool ignored(const std::string& key) {
   return keys.count(key) > 0;
 }
 
-// Renamed keys, as "path/old" -> "new" (none yet).
-const std::map<std::string, std::string> kRenamed = {};
+// Keys renamed since the files were written (their units: "nm" was N m),
+// as "file/old" -> "new", for a key of that name anywhere in the file.
+const std::map<std::string, std::string> kRenamed = {
+    {"summary.json/torque_nm", "torque_n_m"},
+    {"summary.json/lateral_torque_nm", "lateral_torque_n_m"},
+    {"summary.json/torque_ideal_nm", "torque_ideal_n_m"},
+    {"summary.json/torque_lateral_gaps_nm", "torque_lateral_gaps_n_m"},
+    {"summary.json/torque_gear_contact_nm", "torque_gear_contact_n_m"},
+    {"history.csv/torque_nm", "torque_n_m"},
+    {"history.csv/torque_b_nm", "torque_b_n_m"},
+    {"pareto.json/torque_lateral_nm", "torque_lateral_n_m"},
+};
 
+// path: "run/file/..."
 std::string renamed(const std::string& path, const std::string& key) {
-  const auto it = kRenamed.find(path + "/" + key);
+  const std::size_t a = path.find('/') + 1, b = path.find('/', a);
+  const auto it = kRenamed.find(path.substr(a, b == std::string::npos ? std::string::npos : b - a) + "/" + key);
   return it == kRenamed.end() ? key : it->second;
 }
 
@@ -166,7 +178,10 @@ TEST_P(Golden, OutputsMatchTheCommittedFiles) {
     if (fs::path(f).extension() == ".json") {
       expect_same_json(egm_test::read_json(want), egm_test::read_json(got), run.name + "/" + f);
     } else {
-      const auto a = csv_cells(want), b = csv_cells(got);
+      auto a = csv_cells(want);
+      const auto b = csv_cells(got);
+      if (!a.empty())
+        for (std::string& column : a[0]) column = renamed(run.name + "/" + f, column);
       ASSERT_EQ(a.size(), b.size()) << run.name << "/" << f << ": rows";
       for (std::size_t r = 0; r < a.size(); ++r) EXPECT_EQ(a[r], b[r]) << run.name << "/" << f << " row " << r;
     }

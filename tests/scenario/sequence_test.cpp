@@ -124,7 +124,7 @@ TEST(Sequence, SingleConditionEqualsPlainEvaluation) {
   ASSERT_EQ(seq[0].history.size(), r.history.size());
   for (std::size_t k = 0; k < r.history.size(); ++k)
     for (int i = 0; i < 3; ++i) EXPECT_EQ(seq[0].history[k].h_m[i], r.history[k].h_m[i]);
-  EXPECT_EQ(seq[0].metrics.total_power_w, r.metrics.total_power_w);
+  EXPECT_EQ(seq[0].metrics.gaps[0].total_power_w, r.metrics.gaps[0].total_power_w);
   // and the default periodic evaluation is untouched by an absent initial state
   ModelOptions p;
   p.film.cavitation = CavitationModel::None;
@@ -259,7 +259,7 @@ TEST(Sequence, NosePressureLoadsTheLpArea) {
   const double p_nose = op.inlet_pressure_pa + 0.3 * (op.outlet_pressure_pa - op.inlet_pressure_pa);
   const double expect = (op.outlet_pressure_pa - op.case_pressure_pa) * bal.hp_area_m2 + (p_nose - op.case_pressure_pa) * bal.lp_area_m2;
   EXPECT_NEAR(b.last_period.front().balance.force_n / expect, 1.0, 1e-12);
-  EXPECT_LT(b.metrics.h_avg_m, a.metrics.h_avg_m);
+  EXPECT_LT(b.metrics.gaps[0].h_avg_m, a.metrics.gaps[0].h_avg_m);
 }
 
 TEST(Sequence, NosePressureListIsChecked) {

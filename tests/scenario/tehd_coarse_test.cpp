@@ -52,9 +52,9 @@ TEST(TehdCoarse, Case1BRunsItsWholeModelAndRestarts) {
   ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
   ASSERT_EQ(r.last_period.size(), 4u);
   for (const StepRecord& s : r.last_period) EXPECT_LE(s.verified_residual, o.step_tolerance) << s.phi_deg;
-  EXPECT_LT(r.metrics.heat_balance_error, 1e-12);
-  EXPECT_GT(r.metrics.elastic_deformation_max_m, 1e-6);  // the HP side bends open
-  EXPECT_NE(r.metrics.thermal_deformation_min_m, 0);
+  EXPECT_LT(r.metrics.gaps[0].heat_balance_error, 1e-12);
+  EXPECT_GT(r.metrics.gaps[0].elastic_deformation_max_m, 1e-6);  // the HP side bends open
+  EXPECT_NE(r.metrics.gaps[0].thermal_deformation_min_m, 0);
   // the reported state carries every step's deformation and temperatures
   ASSERT_TRUE(r.end_state);
   ASSERT_EQ(r.end_state->elastic_deformation_m.size(), 4u);
@@ -90,7 +90,7 @@ TEST(TehdCoarse, Case1BRunsItsWholeModelAndRestarts) {
   EXPECT_EQ(p.periods, 1);
   const double drift_before = std::abs(r.last_period.back().h_m[1] - r.start_state.h1_m);
   const double drift_after = std::abs(p.last_period.back().h_m[1] - r.end_state->bushing.h1_m);
-  EXPECT_LT(drift_after, std::max(2 * drift_before, 1e-3 * r.metrics.h_avg_m));
+  EXPECT_LT(drift_after, std::max(2 * drift_before, 1e-3 * r.metrics.gaps[0].h_avg_m));
 }
 
 // The asymmetric machine's whole model (both gaps deforming, gap B's films
@@ -112,12 +112,12 @@ TEST(TehdCoarse, AsymmetricMachineRunsItsWholeModel) {
   start.hb_m = 1.5e-6;
   o.initial_state = start;
   const Result r = evaluate(d, egm_test::case2_op(), o);
-  std::printf("  %d periods, %d film solves, %.1f s\n", r.periods, r.film_solves, r.wall_time_in_seconds);
+  std::printf("  %d periods, %d film solves, %.1f s\n", r.periods, r.film_solves, r.wall_time_s);
   ASSERT_NE(r.status, EvalStatus::Failed) << r.message;
   for (const StepRecord& s : r.last_period) {
     EXPECT_LE(s.block_residual, o.step_tolerance);
     EXPECT_LE(s.gear_residual, o.step_tolerance);
   }
-  EXPECT_GT(r.metrics.gap_b.max_film_temperature_k, 0);
-  EXPECT_NE(r.metrics.gap_b.elastic_deformation_max_m, 0);
+  EXPECT_GT(r.metrics.gaps[1].max_film_temperature_k, 0);
+  EXPECT_NE(r.metrics.gaps[1].elastic_deformation_max_m, 0);
 }

@@ -68,16 +68,16 @@ TEST(Tehd, Case1BFullModelConvergesWithItsEnergyBalance) {
   const Metrics& m = r.metrics;
   std::printf("  TEHD: %d periods, %d film solves, %.1f s; power %.3f W (rigid %.3f W); h min/max %.3f / %.3f um "
               "(rigid %.3f / %.3f um); film T max %.2f C; thermal deformation %.3f .. %.3f um\n",
-              r.periods, r.film_solves, r.wall_time_in_seconds, m.total_power_w, rigid.metrics.total_power_w,
-              m.h_min_m * 1e6, m.h_max_m * 1e6, rigid.metrics.h_min_m * 1e6, rigid.metrics.h_max_m * 1e6,
-              m.max_film_temperature_k - 273.15, m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6);
+              r.periods, r.film_solves, r.wall_time_s, m.gaps[0].total_power_w, rigid.metrics.gaps[0].total_power_w,
+              m.gaps[0].h_min_m * 1e6, m.gaps[0].h_max_m * 1e6, rigid.metrics.gaps[0].h_min_m * 1e6, rigid.metrics.gaps[0].h_max_m * 1e6,
+              m.gaps[0].max_film_temperature_k - 273.15, m.gaps[0].thermal_deformation_min_m * 1e6, m.gaps[0].thermal_deformation_max_m * 1e6);
   EXPECT_LE(r.periodic_error, o.periodic_tolerance);
   EXPECT_LE(m.temperature_change_k, o.thermal_tolerance_k);
   EXPECT_LE(m.thermal_deformation_change_m, o.thermal_deformation_tolerance_m);
-  EXPECT_LT(m.heat_balance_error, 1e-12);  // exact to round-off (measured 5.5e-16)
-  EXPECT_GT(m.h_max_m, rigid.metrics.h_max_m + 1e-6);
-  EXPECT_GT(m.h_min_m, 0);
-  EXPECT_NE(m.thermal_deformation_min_m, 0);
+  EXPECT_LT(m.gaps[0].heat_balance_error, 1e-12);  // exact to round-off (measured 5.5e-16)
+  EXPECT_GT(m.gaps[0].h_max_m, rigid.metrics.gaps[0].h_max_m + 1e-6);
+  EXPECT_GT(m.gaps[0].h_min_m, 0);
+  EXPECT_NE(m.gaps[0].thermal_deformation_min_m, 0);
 }
 
 // The elastic march at the drain-leakage study's conditions (seed §5.3,
@@ -109,12 +109,12 @@ TEST(Tehd, ElasticMarchConvergesAndDrainLeakageRisesWithPressure) {
   std::printf("  elastic 500 rpm: drain leakage %.3g ml/min at 40 bar, %.3g at 160 bar (rigid %.3g); "
               "h min %.3f um, deformation %.2f .. %.2f um at 160 bar; %d periods, %d film solves, %.1f s\n",
               lo.metrics.machine_drain_leakage_m3_per_s * 6e7, hi.metrics.machine_drain_leakage_m3_per_s * 6e7,
-              rigid.metrics.machine_drain_leakage_m3_per_s * 6e7, hi.metrics.h_min_m * 1e6,
-              hi.metrics.elastic_deformation_min_m * 1e6, hi.metrics.elastic_deformation_max_m * 1e6, hi.periods,
-              hi.film_solves, hi.wall_time_in_seconds);
+              rigid.metrics.machine_drain_leakage_m3_per_s * 6e7, hi.metrics.gaps[0].h_min_m * 1e6,
+              hi.metrics.gaps[0].elastic_deformation_min_m * 1e6, hi.metrics.gaps[0].elastic_deformation_max_m * 1e6, hi.periods,
+              hi.film_solves, hi.wall_time_s);
   EXPECT_LE(hi.periodic_error, o.periodic_tolerance);
   for (const StepRecord& s : hi.last_period) EXPECT_LE(s.verified_residual, 10 * o.step_tolerance) << s.phi_deg;
-  EXPECT_GT(hi.metrics.elastic_deformation_max_m, 5e-6);  // the HP side bends open
+  EXPECT_GT(hi.metrics.gaps[0].elastic_deformation_max_m, 5e-6);  // the HP side bends open
   EXPECT_GT(hi.metrics.machine_drain_leakage_m3_per_s, 5 * lo.metrics.machine_drain_leakage_m3_per_s);
   EXPECT_GT(hi.metrics.machine_drain_leakage_m3_per_s, 5 * rigid.metrics.machine_drain_leakage_m3_per_s);
 }
@@ -154,16 +154,16 @@ TEST(Tehd, ElasticEvaluationConvergesUnderGridRefinement) {
   const Metrics &a = coarse.metrics, &b = fine.metrics;
   std::printf("  refine 0 / 1: h0 %.3f / %.3f um, h_avg %.3f / %.3f um, h_min %.3f / %.3f um, power %.3f / %.3f W, "
               "drain %.5f / %.5f l/min\n", coarse.snapshot_state.h0_m * 1e6, fine.snapshot_state.h0_m * 1e6,
-              a.h_avg_m * 1e6, b.h_avg_m * 1e6, a.h_min_m * 1e6, b.h_min_m * 1e6, a.total_power_w, b.total_power_w,
-              a.drain_leakage_m3_per_s * 6e4, b.drain_leakage_m3_per_s * 6e4);
+              a.gaps[0].h_avg_m * 1e6, b.gaps[0].h_avg_m * 1e6, a.gaps[0].h_min_m * 1e6, b.gaps[0].h_min_m * 1e6, a.gaps[0].total_power_w, b.gaps[0].total_power_w,
+              a.gaps[0].drain_leakage_m3_per_s * 6e4, b.gaps[0].drain_leakage_m3_per_s * 6e4);
   constexpr double kTol = 2e-2;  // of the refined run's value (the criterion)
-  EXPECT_NEAR(a.total_power_w / b.total_power_w, 1.0, kTol);
-  EXPECT_NEAR(a.h_avg_m / b.h_avg_m, 1.0, kTol);
+  EXPECT_NEAR(a.gaps[0].total_power_w / b.gaps[0].total_power_w, 1.0, kTol);
+  EXPECT_NEAR(a.gaps[0].h_avg_m / b.gaps[0].h_avg_m, 1.0, kTol);
   // h_min with the film's boundary (film_thickness_range): measured 0.4 %; the
   // cell-centre minimum it replaced was 2.3 % off (first order: half a cell
   // inside the boundary where the tilted, bent bushing is closest)
-  EXPECT_NEAR(a.h_min_m / b.h_min_m, 1.0, kTol);
-  EXPECT_NEAR(a.drain_leakage_m3_per_s / b.drain_leakage_m3_per_s, 1.0, 6e-2);  // measured 2.0 % (4.8 % before): see above
+  EXPECT_NEAR(a.gaps[0].h_min_m / b.gaps[0].h_min_m, 1.0, kTol);
+  EXPECT_NEAR(a.gaps[0].drain_leakage_m3_per_s / b.gaps[0].drain_leakage_m3_per_s, 1.0, 6e-2);  // measured 2.0 % (4.8 % before): see above
   EXPECT_NEAR(coarse.snapshot_state.h0_m / fine.snapshot_state.h0_m, 1.0, 4e-2);  // measured 0.7 % (2.9 % before)
 }
 
@@ -203,9 +203,9 @@ TEST(Tehd, AsymmetricMachineDeformsBothGapsAtTheirOwnPressures) {
   EXPECT_LE(last.block_residual, o.step_tolerance);
   EXPECT_LE(last.gear_residual, o.step_tolerance);
   const Metrics& m = r.metrics;
-  EXPECT_GT(m.gap_b.elastic_deformation_min_m, 0);  // opens everywhere
-  EXPECT_GT(m.gap_b.elastic_deformation_max_m, m.gap_b.elastic_deformation_min_m + 0.1e-6);
-  EXPECT_GT(last.h_max_b_m, last.h_min_b_m + 0.1e-6);
+  EXPECT_GT(m.gaps[1].elastic_deformation_min_m, 0);  // opens everywhere
+  EXPECT_GT(m.gaps[1].elastic_deformation_max_m, m.gaps[1].elastic_deformation_min_m + 0.1e-6);
+  EXPECT_GT(last.gaps[1].h_max_m, last.gaps[1].h_min_m + 0.1e-6);
   // the fixed point of gap B's deformation at the last step
   const FixedGapResult& b = r.snapshot_b;
   std::array<std::vector<double>, 2> load, u;
@@ -230,8 +230,8 @@ TEST(Tehd, AsymmetricMachineDeformsBothGapsAtTheirOwnPressures) {
   EXPECT_NEAR(0.5 * (hi + lo), last.hb_m, 1e-3 * last.hb_m);
   umean /= n;
   std::printf("gap B: deformation %.3f .. %.3f um (mean %.3f um), h_B %.3f um, h_min/max %.3f / %.3f um\n",
-              m.gap_b.elastic_deformation_min_m * 1e6, m.gap_b.elastic_deformation_max_m * 1e6, umean * 1e6,
-              last.hb_m * 1e6, last.h_min_b_m * 1e6, last.h_max_b_m * 1e6);
+              m.gaps[1].elastic_deformation_min_m * 1e6, m.gaps[1].elastic_deformation_max_m * 1e6, umean * 1e6,
+              last.hb_m * 1e6, last.gaps[1].h_min_m * 1e6, last.gaps[1].h_max_m * 1e6);
 }
 
 // With the thermal model gap B's films have their own temperatures: the
@@ -257,7 +257,7 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
   const Result r = evaluate(d, op, o);
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   const Metrics& m = r.metrics;
-  ASSERT_TRUE(m.asymmetric);
+  ASSERT_TRUE(m.asymmetric());
   const StepRecord& last = r.last_period.back();
   double generated = 0;
   for (int g = 0; g < 2; ++g) {
@@ -273,16 +273,16 @@ TEST(Tehd, AsymmetricGapBFilmsHaveTheirOwnTemperatures) {
         worst = std::max(worst, std::abs(T.temperature_k[c] - G.problem.temperature_k_cell[c]));
     EXPECT_LE(worst, o.thermal_tolerance_k) << "gear " << g;
   }
-  const double mech = last.shear_power_b_w + last.leakage_power_b_w;
+  const double mech = last.gaps[1].shear_power_w + last.gaps[1].leakage_power_w;
   // flow-factor dissipation vs the mechanical power, mixed film (as gap A's; measured 2e-4)
   constexpr double kPowerTol = 1e-3;
   EXPECT_NEAR(generated, mech, kPowerTol * mech);
-  EXPECT_GT(m.gap_b.mean_film_temperature_k, op.temperature_k + 2);
-  EXPECT_GT(m.gap_b.max_film_temperature_k, m.gap_b.mean_film_temperature_k);
-  EXPECT_GT(last.max_film_temperature_b_k, op.temperature_k);
+  EXPECT_GT(m.gaps[1].mean_film_temperature_k, op.temperature_k + 2);
+  EXPECT_GT(m.gaps[1].max_film_temperature_k, m.gaps[1].mean_film_temperature_k);
+  EXPECT_GT(last.gaps[1].max_film_temperature_k, op.temperature_k);
   std::printf("gap B: %.2f / %.2f C max / mean (gap A %.2f / %.2f C); heat %.1f W against %.1f W of power; h_B %.3f um\n",
-              m.gap_b.max_film_temperature_k - 273.15, m.gap_b.mean_film_temperature_k - 273.15,
-              m.gap_a.max_film_temperature_k - 273.15, m.gap_a.mean_film_temperature_k - 273.15, generated, mech,
+              m.gaps[1].max_film_temperature_k - 273.15, m.gaps[1].mean_film_temperature_k - 273.15,
+              m.gaps[0].max_film_temperature_k - 273.15, m.gaps[0].mean_film_temperature_k - 273.15, generated, mech,
               last.hb_m * 1e6);
 }
 
@@ -312,18 +312,18 @@ TEST(Tehd, AsymmetricThermalDeformationOfBothGaps) {
   ASSERT_EQ(rigid.status, EvalStatus::Converged) << rigid.message;
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
   const Metrics& m = r.metrics;
-  EXPECT_LT(m.gap_a.thermal_deformation_min_m, -0.2e-6);
-  EXPECT_LT(m.gap_b.thermal_deformation_min_m, -0.2e-6);
-  EXPECT_LT(m.gap_a.thermal_deformation_max_m, 0.5e-6);
-  EXPECT_LT(m.gap_b.thermal_deformation_max_m, 0.5e-6);
+  EXPECT_LT(m.gaps[0].thermal_deformation_min_m, -0.2e-6);
+  EXPECT_LT(m.gaps[1].thermal_deformation_min_m, -0.2e-6);
+  EXPECT_LT(m.gaps[0].thermal_deformation_max_m, 0.5e-6);
+  EXPECT_LT(m.gaps[1].thermal_deformation_max_m, 0.5e-6);
   const StepRecord& last = r.last_period.back();
-  EXPECT_GT(last.h_max_b_m - last.h_min_b_m, 0.2e-6);  // no longer uniform
+  EXPECT_GT(last.gaps[1].h_max_m - last.gaps[1].h_min_m, 0.2e-6);  // no longer uniform
   const StepRecord& last_rigid = rigid.last_period.back();
   EXPECT_GT(last.hb_m, last_rigid.hb_m + 0.2e-6);
   std::printf("thermal deformation: gap A %.3f .. %.3f um, gap B %.3f .. %.3f um; h_B %.3f um (rigid %.3f um), "
               "%d periods\n",
-              m.gap_a.thermal_deformation_min_m * 1e6, m.gap_a.thermal_deformation_max_m * 1e6,
-              m.gap_b.thermal_deformation_min_m * 1e6, m.gap_b.thermal_deformation_max_m * 1e6, last.hb_m * 1e6,
+              m.gaps[0].thermal_deformation_min_m * 1e6, m.gaps[0].thermal_deformation_max_m * 1e6,
+              m.gaps[1].thermal_deformation_min_m * 1e6, m.gaps[1].thermal_deformation_max_m * 1e6, last.hb_m * 1e6,
               last_rigid.hb_m * 1e6, r.periods);
 }
 

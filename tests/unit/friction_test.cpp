@@ -243,7 +243,7 @@ TEST(FrictionMarch, NoFrictionTableChangesNothing) {
   ASSERT_EQ(a.history.size(), b.history.size());
   for (std::size_t k = 0; k < a.history.size(); ++k)
     for (int i = 0; i < 3; ++i) EXPECT_EQ(a.history[k].h_m[i], b.history[k].h_m[i]);
-  EXPECT_EQ(a.metrics.total_power_w, b.metrics.total_power_w);
+  EXPECT_EQ(a.metrics.gaps[0].total_power_w, b.metrics.gaps[0].total_power_w);
   for (const StepRecord& s : b.history) EXPECT_EQ(s.friction.force_n, 0.0);
 }
 
@@ -287,7 +287,7 @@ TEST(FrictionMarch, ConvergesToPeriodicStateWithoutChatter) {
     EXPECT_LE(sign_changes(r), sign_changes(free)) << "mu " << mu;
     // the law is odd and smooth: over a periodic motion it mostly damps, so
     // the mean gap stays that of the frictionless machine (to 1 %)
-    EXPECT_NEAR(r.metrics.h_avg_m / free.metrics.h_avg_m, 1.0, 1e-2) << "mu " << mu;
+    EXPECT_NEAR(r.metrics.gaps[0].h_avg_m / free.metrics.gaps[0].h_avg_m, 1.0, 1e-2) << "mu " << mu;
   }
 }
 

@@ -427,6 +427,44 @@ TEST(StudyFile, ValidStudyReads) {
     EXPECT_NO_THROW(read_optimization_study(kSrc + "/studies/" + f)) << f;
 }
 
+// A metric renamed for its unit (torque_lateral_nm read as nanometres) is
+// still accepted under its old name in a user's study file: read as the new
+// one, with a notice that names the file, the line and both names.
+TEST(StudyFile, RenamedMetricIsReadUnderItsOldNameWithANotice) {
+  const std::string objs = "[[objectives]]\nmetric = \"torque_lateral_nm\"\n";
+  const std::string cons = "[[constraints]]\nmetric = \"torque_lateral_nm\"\nmax = 5.0\n";
+  const OptimizationStudy s = read_optimization_study(write_study("renamed", kHead + kOps + kVars + objs + cons + kAlg));
+  EXPECT_EQ(s.objectives[0].metric, "torque_lateral_n_m");
+  EXPECT_EQ(s.constraints[0].metric, "torque_lateral_n_m");
+  ASSERT_EQ(s.notices.size(), 2u);
+  EXPECT_NE(s.notices[0].find("renamed.toml:"), std::string::npos) << s.notices[0];
+  EXPECT_NE(s.notices[0].find("\"torque_lateral_nm\" is now \"torque_lateral_n_m\""), std::string::npos) << s.notices[0];
+  const OptimizationStudy plain = read_optimization_study(write_study("plain", kHead + kOps + kVars + kObj + kAlg));
+  EXPECT_TRUE(plain.notices.empty());
+}
+
+// An evaluation log written before the renaming resumes with the metric
+// under its new name (a resumed study scores the same designs the same).
+TEST(Evaluator, OldLogsMetricsAreReadUnderTheirNewNames) {
+  const fs::path dir = fresh_dir("evaluator_renamed");
+  const std::string log = (dir / "evaluations.jsonl").string();
+  std::atomic<int> calls{0};
+  EvalFunction f = [&](const std::vector<double>& x, std::size_t) {
+    ++calls;
+    EvalRecord r;
+    r.ok = true;
+    r.status = "converged";
+    r.metrics["torque_lateral_nm"] = 2 * x[0];  // as an older egmopt named it in its log
+    return r;
+  };
+  { Evaluator(f, {"a"}, "m", log, 1).evaluate({{1.5}}); }
+  Evaluator e(f, {"a"}, "m", log, 1);
+  const auto r = e.evaluate({{1.5}});
+  EXPECT_EQ(calls.load(), 1);  // reused from the log
+  EXPECT_EQ(r[0][0].metrics.count("torque_lateral_nm"), 0u);
+  EXPECT_DOUBLE_EQ(r[0][0].metrics.at("torque_lateral_n_m"), 3.0);
+}
+
 TEST(StudyFile, EachMalformedKeyNamesItself) {
   expect_error("unknown_key", kHead + "colour = 1\n" + kOps + kVars + kObj + kAlg, "study.colour");
   expect_error("no_conditions", kHead + kVars + kObj + kAlg, "operating_conditions");

@@ -798,7 +798,7 @@ void check_pad(const PadCase& c) {
               "asymmetry p %.1e theta %.1e, load %.3f N, %.1f ms\n",
               c.name, c.h0_m * 1e6, c.U_m_per_s, s.summary.newton_iterations, s.summary.cavitated_cells, cav_upstream,
               p_min, p_max, th_min, th_max, comp / dp, s.net_mass_error_kg_per_s / inflow, s.summary.residual, asym_p / dp,
-              asym_th, load, s.summary.wall_time_in_seconds * 1e3);
+              asym_th, load, s.summary.wall_time_s * 1e3);
   // bounds (1e-9: the brief's tolerance; exact by construction)
   EXPECT_GE(th_min, -1e-9) << c.name;
   EXPECT_LE(th_max, 1 + 1e-9) << c.name;

@@ -47,19 +47,19 @@ struct Spread {
 Spread spread(const Result& fine, const Result& coarse, const OperatingCondition& op) {
   const Metrics &f = fine.metrics, &c = coarse.metrics;
   Spread s;
-  s.power = rel(f.total_power_w, c.total_power_w);
-  s.drain = rel(f.drain_leakage_m3_per_s, c.drain_leakage_m3_per_s);
-  s.leakage_power = rel(f.leakage_power_w, c.leakage_power_w);
-  s.h_min = rel(f.h_min_m, c.h_min_m);
-  s.h_avg = rel(f.h_avg_m, c.h_avg_m);
-  s.h_max = rel(f.h_max_m, c.h_max_m);
-  s.gni = rel(f.gni, c.gni);
-  s.temperature_rise = f.max_film_temperature_k > 0
-                           ? rel(f.max_film_temperature_k - op.temperature_k, c.max_film_temperature_k - op.temperature_k)
+  s.power = rel(f.gaps[0].total_power_w, c.gaps[0].total_power_w);
+  s.drain = rel(f.gaps[0].drain_leakage_m3_per_s, c.gaps[0].drain_leakage_m3_per_s);
+  s.leakage_power = rel(f.gaps[0].leakage_power_w, c.gaps[0].leakage_power_w);
+  s.h_min = rel(f.gaps[0].h_min_m, c.gaps[0].h_min_m);
+  s.h_avg = rel(f.gaps[0].h_avg_m, c.gaps[0].h_avg_m);
+  s.h_max = rel(f.gaps[0].h_max_m, c.gaps[0].h_max_m);
+  s.gni = rel(f.gaps[0].gni, c.gaps[0].gni);
+  s.temperature_rise = f.gaps[0].max_film_temperature_k > 0
+                           ? rel(f.gaps[0].max_film_temperature_k - op.temperature_k, c.gaps[0].max_film_temperature_k - op.temperature_k)
                            : 0.0;
   std::printf("  power %.2e, drain leakage %.2e, leakage power (zones) %.2e (face grid alone %.2e), h_min %.2e, "
               "h_avg %.2e, h_max %.2e, GNI %.2e, peak temperature rise %.2e\n",
-              s.power, s.drain, s.leakage_power, rel(f.face_grid_leakage_power_w, c.face_grid_leakage_power_w), s.h_min,
+              s.power, s.drain, s.leakage_power, rel(f.gaps[0].face_grid_leakage_power_w, c.gaps[0].face_grid_leakage_power_w), s.h_min,
               s.h_avg, s.h_max, s.gni, s.temperature_rise);
   return s;
 }

@@ -78,14 +78,14 @@ TEST(FixedGap, CouetteTorqueScalesAsOneOverH) {
   const auto r2 = evaluate_fixed_gap(d, op, uniform(2e-6), 0.05, o);
   const auto r5 = evaluate_fixed_gap(d, op, uniform(5e-6), 0.05, o);
   ASSERT_TRUE(r2.ok) << r2.message;
-  EXPECT_NEAR(r5.torque_nm * 5e-6 / (r2.torque_nm * 2e-6), 1.0, 1e-9);
+  EXPECT_NEAR(r5.torque_n_m * 5e-6 / (r2.torque_n_m * 2e-6), 1.0, 1e-9);
   // T = mu omega / h * sum r^2 dA over film cells (polar moment of the film area)
   const auto& g0 = r2.gears[0];
   const StructuredGrid& G = g0.gap->grid;
   double J = 0;
   for (int c = 0; c < G.cells(); ++c)
     if (g0.problem.cell_patch[c] == kFilmCell) J += std::pow(G.xi_c(c % G.n_xi()), 2) * g0.problem.film_area(c);
-  EXPECT_NEAR(g0.torque_nm / (0.026 * op.speed_rad_per_s / 2e-6 * J), 1.0, 1e-9);
+  EXPECT_NEAR(g0.torque_n_m / (0.026 * op.speed_rad_per_s / 2e-6 * J), 1.0, 1e-9);
   // and the shear power, -sum tau . U dA of the film, is mu omega^2 J / h
   EXPECT_NEAR(g0.shear_power_w / (0.026 * op.speed_rad_per_s * op.speed_rad_per_s / 2e-6 * J), 1.0, 1e-9);
   // no pressure difference -> no leakage
@@ -250,7 +250,7 @@ TEST(FixedGap, CavitatingCase1AGapNetFlowErrorTable42) {
   ASSERT_TRUE(b.ok) << b.message;
   std::printf("[Case 1A 120 bar 300 rpm 0.8/6/3 um] net flow error Swift-Stieber %.3e, JFO %.3e (seed 0.185 / 0.044 / 0.028); "
               "cavitated %.2f %% / %.2f %%\n", a.net_flow_error, b.net_flow_error,
-              100 * a.cavitated_area_fraction, 100 * b.cavitated_area_fraction);
+              a.cavitated_area_percent, b.cavitated_area_percent);
   // JFO: the discrete mass balance holds to round-off (measured 7.2e-15)
   EXPECT_LT(std::abs(b.net_flow_error), 1e-12);
   // The clamp loses mass: 1.256e-2 of the drain leakage, less than the
@@ -259,8 +259,8 @@ TEST(FixedGap, CavitatingCase1AGapNetFlowErrorTable42) {
   // of our clamp and grid, and a change of either should show.
   EXPECT_NEAR(std::abs(a.net_flow_error) / 1.256e-2, 1.0, 0.02);
   EXPECT_LT(std::abs(a.net_flow_error), 0.185);
-  EXPECT_NEAR(100 * a.cavitated_area_fraction, 6.69, 0.2);
-  EXPECT_NEAR(100 * b.cavitated_area_fraction, 6.15, 0.2);
+  EXPECT_NEAR(a.cavitated_area_percent, 6.69, 0.2);
+  EXPECT_NEAR(b.cavitated_area_percent, 6.15, 0.2);
 }
 
 // The JFO Newton updates its full-film factorisation row by row (CHOLMOD

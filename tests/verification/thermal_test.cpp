@@ -272,19 +272,19 @@ TEST(ThermalEvaluate, PeriodicStateAndEnergyBalance) {
   // convected + conducted to round-off, per step and over the period
   // (measured 3.2e-14 and at worst 1.9e-13 of the heat generated).
   constexpr double kBalanceTol = 1e-12;  // of the heat generated: round-off
-  EXPECT_LT(m.heat_balance_error, kBalanceTol);
+  EXPECT_LT(m.gaps[0].heat_balance_error, kBalanceTol);
   for (const StepRecord& s : r.last_period) {
-    const double out = s.heat_convected_w + s.heat_to_solids_w;
-    EXPECT_NEAR(s.heat_generated_w, out, kBalanceTol * s.heat_generated_w);
+    const double out = s.gaps[0].heat_convected_w + s.gaps[0].heat_to_solids_w;
+    EXPECT_NEAR(s.gaps[0].heat_generated_w, out, kBalanceTol * s.gaps[0].heat_generated_w);
   }
   // The heat generated (the flow-factor dissipation integrals) against the
   // mechanical power the gap absorbs (shear + leakage + friction): two
   // different sums of the same energy, apart by the discretisation of the
   // pressure-flow dissipation (measured 3.8e-4).
   constexpr double kPowerTol = 1e-3;
-  EXPECT_NEAR(m.heat_generated_w, m.total_power_w, kPowerTol * m.total_power_w);
-  EXPECT_GT(m.max_film_temperature_k, m.mean_film_temperature_k);
-  EXPECT_GT(m.mean_film_temperature_k, op.temperature_k);
+  EXPECT_NEAR(m.gaps[0].heat_generated_w, m.gaps[0].total_power_w, kPowerTol * m.gaps[0].total_power_w);
+  EXPECT_GT(m.gaps[0].max_film_temperature_k, m.gaps[0].mean_film_temperature_k);
+  EXPECT_GT(m.gaps[0].mean_film_temperature_k, op.temperature_k);
   ASSERT_EQ(r.mean_temperature_k[0].size(), r.snapshot.gears[0].problem.h_m.size());
 }
 
@@ -300,8 +300,8 @@ TEST(ThermalEvaluate, LowSpeedCase1BStaysAboveItsInletTemperature) {
   o.film.cavitation = CavitationModel::MassConserving;
   const Result r = evaluate(load_design(kDesigns + "case1b.toml"), op, o);
   ASSERT_EQ(r.status, EvalStatus::Converged) << r.message;
-  EXPECT_GE(r.metrics.mean_film_temperature_k, op.temperature_k);
-  EXPECT_GT(r.metrics.max_film_temperature_k, op.temperature_k);
+  EXPECT_GE(r.metrics.gaps[0].mean_film_temperature_k, op.temperature_k);
+  EXPECT_GT(r.metrics.gaps[0].max_film_temperature_k, op.temperature_k);
   for (int g = 0; g < 2; ++g)
     for (double T : r.snapshot.gears[g].thermal.temperature_k) {
       if (std::isfinite(T)) {
@@ -335,19 +335,19 @@ TEST(ThermalEvaluate, ThermalDeformationOfBushingAndGears) {
   const Metrics& m = r.metrics;
   std::printf("  thermal deformation %.3f .. %.3f um; face rise bushing %.2f K, gears %.2f K; film max %.2f C; "
               "power %.3f W (rigid %.3f W), h_min %.3f um (rigid %.3f um), %d periods\n",
-              m.thermal_deformation_min_m * 1e6, m.thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
-              m.gear_face_rise_max_k, m.max_film_temperature_k - 273.15, m.total_power_w,
-              rigid.metrics.total_power_w, m.h_min_m * 1e6, rigid.metrics.h_min_m * 1e6, r.periods);
-  EXPECT_LT(m.heat_balance_error, 1e-12);  // exact to round-off (measured 1.5e-13)
+              m.gaps[0].thermal_deformation_min_m * 1e6, m.gaps[0].thermal_deformation_max_m * 1e6, m.bushing_face_rise_max_k,
+              m.gear_face_rise_max_k, m.gaps[0].max_film_temperature_k - 273.15, m.gaps[0].total_power_w,
+              rigid.metrics.gaps[0].total_power_w, m.gaps[0].h_min_m * 1e6, rigid.metrics.gaps[0].h_min_m * 1e6, r.periods);
+  EXPECT_LT(m.gaps[0].heat_balance_error, 1e-12);  // exact to round-off (measured 1.5e-13)
   EXPECT_LE(m.thermal_deformation_change_m, o.thermal_deformation_tolerance_m);
-  EXPECT_LT(m.thermal_deformation_min_m, 0);  // the hot faces grow towards each other somewhere
-  EXPECT_GT(m.thermal_deformation_max_m - m.thermal_deformation_min_m, 0.05e-6);
+  EXPECT_LT(m.gaps[0].thermal_deformation_min_m, 0);  // the hot faces grow towards each other somewhere
+  EXPECT_GT(m.gaps[0].thermal_deformation_max_m - m.gaps[0].thermal_deformation_min_m, 0.05e-6);
   EXPECT_GT(m.bushing_face_rise_max_k, 0);
   EXPECT_GT(m.gear_face_rise_max_k, 0);
-  const double film_rise = m.max_film_temperature_k - op.case_temperature();
+  const double film_rise = m.gaps[0].max_film_temperature_k - op.case_temperature();
   EXPECT_LT(m.bushing_face_rise_max_k, film_rise);
   EXPECT_LT(m.gear_face_rise_max_k, film_rise);
-  EXPECT_GT(std::abs(m.h_min_m - rigid.metrics.h_min_m), 1e-9);
+  EXPECT_GT(std::abs(m.gaps[0].h_min_m - rigid.metrics.gaps[0].h_min_m), 1e-9);
   ASSERT_EQ(r.snapshot_thermal_deformation_m[0].size(), r.snapshot.gears[0].problem.h_m.size());
   EXPECT_EQ(rigid.snapshot_thermal_deformation_m[0].size(), 0u);
 }

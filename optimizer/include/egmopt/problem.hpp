@@ -65,6 +65,9 @@ struct EvalRecord {
 // Metric names a study's objectives and constraints may use (the Metrics of
 // egm::evaluate, docs/model.md §13, in the units their names say).
 const std::vector<std::string>& metric_names();
+// Metrics renamed for their units (old -> new): a study file or an
+// evaluation log may still name the old one.
+const std::map<std::string, std::string>& renamed_metrics();
 
 // x (physical units) at condition c -> record. Must be thread-safe.
 using EvalFunction = std::function<EvalRecord(const std::vector<double>& x, std::size_t condition)>;

@@ -45,6 +45,7 @@ struct OptimizationStudy {
   std::size_t max_evaluations = 50;   // distinct designs
   std::vector<double> hypervolume_reference;  // empty: 1.1 x the nominal design's objectives
   StudyModel model;
+  std::vector<std::string> notices;   // one line each, printed when the study starts (a metric's old name)
 };
 
 // Throws egm::InputError ("file:line: key: expected ...") on any bad input.

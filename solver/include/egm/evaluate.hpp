@@ -164,12 +164,31 @@ inline constexpr std::array<Named<EvalStatus>, 3> kEvalStatuses{
     {{"converged", EvalStatus::Converged}, {"not periodic", EvalStatus::NotPeriodic}, {"failed", EvalStatus::Failed}}};
 inline const char* to_string(EvalStatus s) { return name_of(kEvalStatuses, s).data(); }  // (literals: 0-terminated)
 
+// One lateral gap's quantities at one step, both gears' films together.
+// Areas in percent of the gap's film area; the shear power holds the viscous
+// shear and the asperity friction (contact_friction_power_w its part, and its
+// torque's part of torque_n_m); the leakage power has the mesh zones refined
+// (ModelOptions::zoom) in the last period only, elsewhere it is the face
+// grid's (face_grid_leakage_power_w). Thermal fields are 0 when isothermal.
+struct GapStep {
+  double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;  // gni = (h_max - h_min) / (2 h_avg)
+  double film_force_n = 0, contact_force_n = 0;            // on the gears' faces
+  double drain_leakage_m3_per_s = 0, leakage_power_w = 0, face_grid_leakage_power_w = 0;
+  double shear_power_w = 0, contact_friction_power_w = 0, torque_n_m = 0;
+  double contact_area_percent = 0, cavitated_area_percent = 0, net_flow_error = 0;
+  double max_film_temperature_k = 0, mean_film_temperature_k = 0;  // max over cells, mean film-area weighted
+  double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0;
+};
+
 // One angular step of the converged period (and of the history).
 struct StepRecord {
   int period = 0;
   double phi_deg = 0;
   double h_m[3] = {0, 0, 0};            // h0, h1, h2
   double dh_m_per_s[3] = {0, 0, 0};
+  // Asymmetric machines only (Design::balance; 0 otherwise): gap B's uniform
+  // rigid gap (the solid bearing's) and its rate, the state's fourth variable.
+  double hb_m = 0, dhb_m_per_s = 0;
   // The loads on the bushing (docs/model.md §11) of the step's evaluation
   // (with verify_step_equilibrium: of the verifying one, at the final state):
   // pushing it away, the film, the asperity contact and the face outside the
@@ -180,96 +199,68 @@ struct StepRecord {
   AxialLoad film, contact, face, balance, friction;
   double residual = 0;                  // of the step's equilibrium, relative
   double verified_residual = -1;        // at the step's final state (ModelOptions::verify_step_equilibrium; else -1)
-  int iterations = 0;
-  double h_min_m = 0, h_max_m = 0, h_avg_m = 0, gni = 0;
-  double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
-  double contact_friction_power_w = 0;  // the asperity friction's part of shear_power_w (and its torque's of torque_nm)
-  // the leakage power from the face grid alone; leakage_power_w has the mesh
-  // zones refined (ModelOptions::zoom) in the last period only, elsewhere the same
-  double face_grid_leakage_power_w = 0;
-  double contact_area_fraction = 0, cavitated_area_fraction = 0, net_flow_error = 0;
-  // thermal (0 when isothermal): from this step's film, both gears
-  double max_film_temperature_k = 0, mean_film_temperature_k = 0;
-  double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0;
-  // Asymmetric machines only (0 otherwise; Design::balance): everything above
-  // is gap A (the floating bushing's side); these are the solid bearing's gap
-  // B (uniform rigid gap h_b, both gears' films and contact) and the gears'
-  // axial equilibrium. residual is then the largest of the bushing's three
+  // Asymmetric machines: residual is the largest of the bushing's three
   // relative residuals (block_residual) and gear_residual = |F_A - F_B| /
   // balance force, F the film + contact force of a gap on the gears' faces.
-  double hb_m = 0, dhb_m_per_s = 0;
-  double film_force_b_n = 0, contact_force_b_n = 0;
   double block_residual = 0, gear_residual = 0;
-  double h_min_b_m = 0, h_max_b_m = 0, h_avg_b_m = 0;
-  double drain_leakage_b_m3_per_s = 0, leakage_power_b_w = 0, shear_power_b_w = 0, torque_b_nm = 0;
-  double contact_friction_power_b_w = 0;
-  double contact_area_fraction_b = 0, cavitated_area_fraction_b = 0;
-  double max_film_temperature_b_k = 0, mean_film_temperature_b_k = 0;  // thermal only
+  int iterations = 0;
+  // The machine's lateral gaps: [0] the bushing's (gap A of an asymmetric
+  // machine), [1] an asymmetric machine's gap B (the solid bearing's).
+  std::vector<GapStep> gaps;
 };
 
-// One lateral gap of an asymmetric machine over the last period (both gears).
+// One lateral gap over the last period (both gears): period means of the
+// steps' GapStep, extremes over them (h_min, h_max, gni_max, max film
+// temperature), and the deformation over the gap's film cells.
 struct GapMetrics {
-  double h_min_m = 0, h_avg_m = 0, h_max_m = 0;
+  int count = 1;                        // such gaps in the machine (symmetric: Design::interfaces; asymmetric: 1 each)
+  double h_min_m = 0, h_avg_m = 0, h_max_m = 0, gni = 0, gni_max = 0;
   double shear_power_w = 0, leakage_power_w = 0, total_power_w = 0;  // shear includes asperity friction
   double contact_friction_power_w = 0;  // the asperity friction's part of shear_power_w
-  double drain_leakage_m3_per_s = 0, torque_nm = 0;
-  double film_force_n = 0, contact_force_n = 0;  // period means, on the gears' faces
-  double contact_area_percent = 0, cavitated_area_percent = 0;
+  double face_grid_leakage_power_w = 0; // the leakage power from the face grid alone (leakage_power_w: zones refined)
+  double drain_leakage_m3_per_s = 0, torque_n_m = 0;
+  double film_force_n = 0, contact_force_n = 0;  // on the gears' faces
+  double contact_area_percent = 0, cavitated_area_percent = 0, net_flow_error = 0;
   // elastic deformation over the gap's film cells in the last period (m, + opens the gap; 0 without)
   double elastic_deformation_min_m = 0, elastic_deformation_max_m = 0;
   double thermal_deformation_min_m = 0, thermal_deformation_max_m = 0;  // the same, thermal (0 without)
-  // film temperature over the last period (K; 0 when isothermal): max over
-  // steps and cells, mean film-area weighted
+  // Thermal (0 when isothermal): film temperature max (over steps and cells)
+  // and mean (film-area weighted, period-averaged); heat (W): generated
+  // (viscous + asperity friction), carried out by the flow, conducted into
+  // the solids; the balance error |generated - convected - conducted| /
+  // generated of the period sums.
   double max_film_temperature_k = 0, mean_film_temperature_k = 0;
+  double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0, heat_balance_error = 0;
 };
 
-struct Metrics {                        // over the last period; per interface unless "machine"
-  // total = shear + leakage; shear_power_w holds the viscous shear and the
-  // asperity friction, contact_friction_power_w the friction's part of it
-  double shear_power_w = 0, leakage_power_w = 0, contact_friction_power_w = 0, total_power_w = 0;
-  double machine_total_power_w = 0;
-  // the leakage power from the face grid alone (leakage_power_w: the mesh
-  // zones refined); the zones' refinement over the period: its wall time,
-  // deepest level, fine solves, and the steps where it failed (their face
-  // grid's value kept; Result::message says why)
-  double face_grid_leakage_power_w = 0;
+struct Metrics {                        // over the last period
+  // The machine's lateral gaps, as StepRecord::gaps: [0] the bushing's (the
+  // interface of a symmetric machine), [1] an asymmetric machine's gap B. A
+  // default Metrics (a failed evaluation's) has one gap of zeros.
+  std::vector<GapMetrics> gaps = std::vector<GapMetrics>(1);
+  bool asymmetric() const { return gaps.size() > 1; }
+  // The machine: the sum over its gaps of count x the gap.
+  double machine_total_power_w = 0, machine_drain_leakage_m3_per_s = 0, machine_torque_lateral_n_m = 0;
+  // The zones' refinement over the period: its wall time, deepest level,
+  // fine solves, and the steps where it failed (their face grid's value
+  // kept; Result::message says why)
   double zoom_time_s = 0;
   int zoom_levels = 0, zoom_fine_solves = 0, zoom_failures = 0;
   int zoom_cavitated_edge_cells = 0;    // ZoomResult::cavitated_edge_cells, summed
-  double drain_leakage_m3_per_s = 0, machine_drain_leakage_m3_per_s = 0;
-  double gni = 0, gni_max = 0;
-  double h_min_m = 0, h_avg_m = 0, h_max_m = 0, lambda = 0;  // Lambda = h_min / sigma
-  double contact_area_percent = 0, cavitated_area_percent = 0, net_flow_error = 0;
-  double torque_lateral_nm = 0;         // per interface, both gears
-  double machine_torque_lateral_nm = 0; // the machine's lateral gaps (interfaces x the interface; asymmetric: gap A + gap B)
-  double t_nd = 0;                      // mean shear stress / (mu omega), Eq. 9.1
+  double lambda = 0;                    // Lambda = h_min / sigma of gap 0
+  double net_flow_error = 0;            // the largest of the gaps'
+  double t_nd = 0;                      // mean shear stress / (mu omega) of gap 0, Eq. 9.1
   double eta_lat = 0;                   // lateral leakage / (V_i n), Eq. 9.2
   // Torque-loss breakdown (seed 5.6-5.12) with what the design provides:
-  double torque_ideal_nm = 0;           // dp V / (2 pi)
-  double torque_gear_contact_nm = 0;    // ((1 - eta_g)/eta_g) T_driven, eta_g = 0.94, T_driven = T_ideal / 2
+  double torque_ideal_n_m = 0;          // dp V / (2 pi)
+  double torque_gear_contact_n_m = 0;   // ((1 - eta_g)/eta_g) T_driven, eta_g = 0.94, T_driven = T_ideal / 2
   double eta_hm = 0;                    // T_ideal / (T_ideal + lateral + gear contact); journal bearings not modelled
-  // Thermal (0 when isothermal), over the last period: film temperature max
-  // (over steps and cells) and mean (film-area weighted, period-averaged);
-  // heat per interface (W): generated (viscous + asperity friction), carried
-  // out by the flow, conducted into bushing and gears; the balance error
-  // |generated - convected - conducted| / generated of the period sums.
-  double max_film_temperature_k = 0, mean_film_temperature_k = 0;
-  double heat_generated_w = 0, heat_convected_w = 0, heat_to_solids_w = 0, heat_balance_error = 0;
-  double temperature_change_k = 0;      // last update: max change of a cell's temperature
-  // Thermal deformation (0 without it): over the film cells of the last
-  // period (m, positive opens the gap); the solids' largest face temperature
+  double temperature_change_k = 0;      // last thermal update: max change of a cell's temperature
+  // Thermal deformation (0 without it): the solids' largest face temperature
   // rise above their bulk (K); the last update's largest change (m).
-  double thermal_deformation_min_m = 0, thermal_deformation_max_m = 0;
   double bushing_face_rise_max_k = 0, gear_face_rise_max_k = 0;
   double thermal_deformation_change_m = 0;
-  // Elastic deformation (0 without it): over the film cells of the last period (m, + opens the gap).
-  double elastic_deformation_min_m = 0, elastic_deformation_max_m = 0;
   int thermal_updates = 0;              // energy-equation rounds (settling + periods)
-  // Asymmetric machines (Design::balance): the fields above marked "per
-  // interface" are gap A (floating bushing); the machine totals (power,
-  // drain leakage, lateral torque in eta_hm, eta_lat) are gap A + gap B.
-  bool asymmetric = false;
-  GapMetrics gap_a, gap_b;              // (both filled only when asymmetric)
 };
 
 struct Result {
@@ -277,7 +268,7 @@ struct Result {
   std::string message;
   int periods = 0;
   double periodic_error = 0;            // last period-map residual / mean h
-  double wall_time_in_seconds = 0;
+  double wall_time_s = 0;
   int film_solves = 0;
   std::vector<StepRecord> history;      // every step of every period
   std::vector<StepRecord> last_period;  // the converged period
@@ -305,7 +296,7 @@ struct Result {
   FixedGapResult snapshot_b;
   std::array<std::vector<double>, 2> snapshot_contact_b_pa;
   std::array<std::vector<double>, 2> snapshot_elastic_deformation_b_m;
-  double thermal_time_in_seconds = 0;   // energy-equation solves
+  double thermal_time_s = 0;            // energy-equation solves
 };
 
 Result evaluate(const Design& d, const OperatingCondition& op, const ModelOptions& o);

@@ -80,8 +80,8 @@ struct FilmSummary {
   int cavitated_cells = 0;
   double residual = 0;                  // max cell mass imbalance / mass-flow scale
   // assembly: of the Poiseuille matrix (0 if it was not needed: a warm JFO solve)
-  double assembly_time_in_seconds = 0, factorization_time_in_seconds = 0,
-         solve_time_in_seconds = 0, wall_time_in_seconds = 0;
+  double assembly_time_s = 0, factorization_time_s = 0,
+         solve_time_s = 0, wall_time_s = 0;
   bool ok() const { return status == SolveStatus::Converged; }
   std::string BriefReport() const;
 };

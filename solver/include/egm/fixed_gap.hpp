@@ -67,7 +67,7 @@ struct GearGapResult {
   double face_grid_leakage_power_w = 0; // the same on the face grid alone
   ZoomResult zoom;                      // the mesh zones' local refinement (not run: zoom.ok false)
   double shear_power_w = 0;
-  double torque_nm = 0;                 // viscous torque resisting the gear's rotation
+  double torque_n_m = 0;                 // viscous torque resisting the gear's rotation
   double film_force_n = 0;              // sum (p - p_case) dA over film cells
   Vec2 film_force_point_m;              // bushing frame
   double net_mass_error_kg_per_s = 0;
@@ -83,16 +83,16 @@ struct FixedGapResult {
   // so its machine totals are gap A + gap B, not interfaces x one gap.
   bool asymmetric = false, solid_bearing_gap = false;
   // One interface (one bushing face over both gears):
-  double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_nm = 0;
+  double drain_leakage_m3_per_s = 0, leakage_power_w = 0, shear_power_w = 0, torque_n_m = 0;
   double total_power_w() const { return leakage_power_w + shear_power_w; }
   double film_force_n = 0;
   Vec2 film_force_point_m;
   // |sum of patch mass flows + squeeze| / |drain mass flow| (seed Table 4.2 reports the same ratio)
   double net_flow_error = 0;
-  double cavitated_area_fraction = 0;   // of the film area (cavitation index C1 = 0)
+  double cavitated_area_percent = 0;    // of the film area (cavitation index C1 = 0)
   double contact_force_n = 0;           // asperity contact, both gears
   Vec2 contact_force_point_m;
-  double contact_area_fraction = 0;     // of the film area with contact
+  double contact_area_percent = 0;      // of the film area with contact
   double contact_friction_power_w = 0;
   int ehd_iterations = 0;               // 0 without deformation
   bool ehd_converged = true;

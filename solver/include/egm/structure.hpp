@@ -68,10 +68,10 @@ struct StructureSummary {
   std::string message;
   bool from_cache = false;
   int nodes = 0, elements = 0, dofs = 0, face_panels = 0, back_panels = 0;
-  // mesh_time_in_seconds covers the mesh, the supports and panels, and the
-  // assembly; influence_time_in_seconds the solves for all columns.
-  double mesh_time_in_seconds = 0, factorization_time_in_seconds = 0, influence_time_in_seconds = 0,
-         wall_time_in_seconds = 0;
+  // mesh_time_s covers the mesh, the supports and panels, and the
+  // assembly; influence_time_s the solves for all columns.
+  double mesh_time_s = 0, factorization_time_s = 0, influence_time_s = 0,
+         wall_time_s = 0;
   double peak_memory_mb = 0;        // factor + matrices, estimated or measured
   // peak_memory_mb is measured: the process's peak resident set size
   // (getrusage) at the end of the build, so it includes whatever the process

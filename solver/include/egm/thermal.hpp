@@ -89,7 +89,7 @@ struct ThermalSolution {
   double bushing_heat_w = 0, gear_heat_w = 0; // conducted into the solids
   double balance_error = 0;                   // |generated - carried - conducted| / generated
   double max_temperature_k = 0, mean_temperature_k = 0;  // over the film (area-weighted mean)
-  double wall_time_in_seconds = 0;
+  double wall_time_s = 0;
   bool ok() const { return status == SolveStatus::Converged; }
   double generated_w() const { return viscous_heat_w + contact_heat_w; }
 };

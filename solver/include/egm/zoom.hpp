@@ -63,7 +63,7 @@ struct ZoomResult {
   double face_grid_leakage_power_w = 0;  // from the face grid alone
   double correction_w = 0;               // the zones' refined terms less the face grid's
   double leakage_power_w = 0;            // the gear's leakage power with the zones refined
-  double wall_time_in_seconds = 0;
+  double wall_time_s = 0;
 };
 
 // The leakage power as a sum of local terms, from the discrete mass balance

@@ -56,7 +56,7 @@ FilmSolution solve_swift_stieber(const FilmProblem& pr, const FilmOptions& o, co
   for (double m : S.patch_mass_flow_kg_per_s) net += m;
   S.net_mass_error_kg_per_s = net;
   S.squeeze_mass_rate_kg_per_s += clamped_squeeze;
-  sum.wall_time_in_seconds = seconds_since(t0);
+  sum.wall_time_s = seconds_since(t0);
   return S;
 }
 

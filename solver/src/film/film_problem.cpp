@@ -32,7 +32,7 @@ std::string FilmSummary::BriefReport() const {
                 "film solve: %s, %d unknowns, %d Picard, %d linear, %d cavitation iterations, %d cavitated cells, "
                 "residual %.2e, %.2f ms%s%s",
                 to_string(status), unknowns, picard_iterations, linear_iterations, newton_iterations, cavitated_cells,
-                residual, wall_time_in_seconds * 1e3, message.empty() ? "" : ": ", message.c_str());
+                residual, wall_time_s * 1e3, message.empty() ? "" : ": ", message.c_str());
   return b;
 }
 

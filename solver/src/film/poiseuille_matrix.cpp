@@ -28,13 +28,13 @@ bool PoiseuilleMatrix::factor(FilmSummary& sum, std::string* err) {
   for (int u = 0; u < nu; ++u) trip.emplace_back(u, u, diag[u]);
   A_.resize(nu, nu);
   A_.setFromTriplets(trip.begin(), trip.end());
-  sum.assembly_time_in_seconds = seconds_since(tf);
+  sum.assembly_time_s = seconds_since(tf);
   if (o_.linear_solver == LinearSolverKind::Cholmod) solver_ = cached_cholmod(pattern_key(D));
   else solver_ = make_solver(o_);
   const auto tfac = Clock::now();
   if (!solver_->factor(A_, err)) return false;
   factored_ = true;
-  sum.factorization_time_in_seconds = seconds_since(tfac);
+  sum.factorization_time_s = seconds_since(tfac);
   return true;
 }
 

@@ -78,7 +78,7 @@ class ReynoldsSolve {
     }
     if (wants_responses() && converged_ && !responses_done_) full_film_responses();
     if (responses_failed_) return std::move(S_);
-    sum().solve_time_in_seconds = seconds_since(ts);
+    sum().solve_time_s = seconds_since(ts);
     outputs();                            // cavitation index, fluxes, properties, status
     return std::move(S_);
   }
@@ -91,7 +91,7 @@ class ReynoldsSolve {
   bool fail(SolveStatus status, const std::string& message) {
     sum().status = status;
     sum().message = message;
-    sum().wall_time_in_seconds = seconds_since(t0_);
+    sum().wall_time_s = seconds_since(t0_);
     return false;
   }
 
@@ -354,7 +354,7 @@ bool ReynoldsSolve::solve_cavitation(FilmSolution& restarted) {
 // The solution of `again`, timed from this solve's start.
 FilmSolution ReynoldsSolve::restarted_from(const FilmProblem& again) const {
   FilmSolution S = solve_film_impl(again, o_, modes_);
-  S.summary.wall_time_in_seconds = seconds_since(t0_);
+  S.summary.wall_time_s = seconds_since(t0_);
   return S;
 }
 
@@ -419,7 +419,7 @@ void ReynoldsSolve::outputs() {
     std::snprintf(m, sizeof m, "density iteration stopped after %d iterations, last change %.3g Pa", sum.picard_iterations, change_);
     sum.message = m;
   }
-  sum.wall_time_in_seconds = seconds_since(t0_);
+  sum.wall_time_s = seconds_since(t0_);
 }
 
 FilmSolution solve_film_impl(const FilmProblem& pr, const FilmOptions& o, const ResponseModes& modes) {

@@ -1,5 +1,5 @@
 #pragma once
-// Wall time of the film solver's stages (FilmSummary's *_time_in_seconds).
+// Wall time of the film solver's stages (FilmSummary's *_time_s).
 #include <chrono>
 
 namespace egm::film {

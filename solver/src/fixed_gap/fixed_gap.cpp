@@ -297,7 +297,7 @@ class FixedGapEvaluation {
     }
     R_.contact_force_n = fa;
     if (fa > 0) R_.contact_force_point_m = {fx / fa, fy / fa};
-    R_.contact_area_fraction = film_area > 0 ? carea / film_area : 0;
+    R_.contact_area_percent = 100 * (film_area > 0 ? carea / film_area : 0);
   }
 
   const Design& d_;

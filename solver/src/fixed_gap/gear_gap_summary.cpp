@@ -29,7 +29,7 @@ bool summarize_gear_gap(const GearPair& pair, const OperatingCondition& op, cons
   double t = 0;
   for (int c = 0; c < SG.cells(); ++c)
     if (G.problem.cell_patch[c] == kFilmCell) t += SG.xi_c(c % SG.n_xi()) * G.shear.tau_eta_pa[c] * G.problem.film_area(c);
-  G.torque_nm = -(wg > 0 ? 1.0 : -1.0) * t;
+  G.torque_n_m = -(wg > 0 ? 1.0 : -1.0) * t;
   G.shear_power_w = G.shear.power_loss_w;
   const FilmForce ff = film_force(G.problem, G.film, op.case_pressure_pa);
   G.film_force_n = ff.force_n;

@@ -149,7 +149,7 @@ ZoomResult zoom_leakage_power(const Design& d, const GearPair& pair, const GapGr
   if (R.ok) R.leakage_power_w = total + corr;
   else R.leakage_power_w = total;
   R.correction_w = R.ok ? corr : 0;
-  R.wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  R.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return R;
 }
 

@@ -219,7 +219,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     March<N> M(d, op, o);
     auto done = [&]() {
       res.film_solves = M.steps.film_solves();
-      res.wall_time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      res.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
       return res;
     };
     if (o.restart) {
@@ -249,7 +249,7 @@ Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOpti
     res.status = EvalStatus::Failed;
     res.message = std::string("evaluation aborted: ") + e.what();
   }
-  res.wall_time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  res.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;
 }
 

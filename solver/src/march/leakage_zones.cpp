@@ -27,7 +27,7 @@ void refine_leakage_zones(March<N>& M, const FilmOptions& film_options, const st
         if (failure.empty()) failure = "step " + std::to_string(s + 1) + ": " + z.message;
         continue;
       }
-      (slot < 2 ? period[s].leakage_power_w : period[s].leakage_power_b_w) += z.correction_w;
+      period[s].gaps[slot / 2].leakage_power_w += z.correction_w;
       if (s + 1 == period.size()) {
         FixedGapResult& snap = slot < 2 ? res.snapshot : res.snapshot_b;
         snap.gears[slot % 2].zoom = z;

@@ -10,6 +10,12 @@ namespace egm::march {
 
 namespace {
 AxialLoad axial_load(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
+// A gap's film and contact force on the gears' faces.
+void gear_forces(const GapEval& G, GapStep& g) {
+  g.film_force_n = G.film_load[0];
+  g.contact_force_n = G.contact_load[0];
+}
 }  // namespace
 
 template <int N>
@@ -20,13 +26,17 @@ StepRecord StepRecorder<N>::record(int period, int s, const VecN<N>& h, const Ve
   rec.period = period;
   rec.phi_deg = M.steps.phi(s) * 180 / kPi;
   for (int k = 0; k < 3; ++k) { rec.h_m[k] = h[k]; rec.dh_m_per_s[k] = rate[k]; }
+  if constexpr (N == 4) {
+    rec.hb_m = h[N - 1];
+    rec.dhb_m_per_s = rate[N - 1];
+  }
+  rec.gaps.resize(kGaps<N>);
   record_loads(s, h, rate, E, rec);
   rec.iterations = iters;
   for (int gap = 0; gap < kGaps<N>; ++gap) fixed[gap] = summarize(s, E.gap[gap]);
   if (kept)  // (copies: E's films are still the next step's warm start)
     for (int f = 0; f < kFaces<N>; ++f) (*kept)[f] = kept_for_zoom(E.problem(f), E.film(f));
-  record_gap_a(s, E, fixed[0], rec);
-  if constexpr (N == 4) record_gap_b(s, h, rate, E, fixed[1], rec);
+  for (int gap = 0; gap < kGaps<N>; ++gap) record_gap(s, E, gap, fixed[gap], rec.gaps[gap]);
   if (T) record_temperatures(E, *T, fixed, rec);
   return rec;
 }
@@ -44,6 +54,7 @@ void StepRecorder<N>::record_loads(int s, const VecN<N>& h, const VecN<N>& rate,
   rec.balance = axial_load(M.balance.load());
   rec.friction = axial_load(M.balance.friction_force(rate) * M.balance.friction_lever());
   rec.residual = M.balance.norm(E.residual);
+  gear_forces(A, rec.gaps[0]);
   if (M.o.verify_step_equilibrium) {
     const StepEval<N> V = M.steps.eval(s, h, rate, false);  // (a check: the deformation stays)
     if (V.ok) {
@@ -52,16 +63,13 @@ void StepRecorder<N>::record_loads(int s, const VecN<N>& h, const VecN<N>& rate,
       rec.gear_residual = M.balance.gear_norm(V.residual);
       rec.film = axial_load(V.gap[0].film_load);
       rec.contact = axial_load(V.gap[0].contact_load);
-      if constexpr (N == 4) {
-        rec.film_force_b_n = V.gap[1].film_load[0];
-        rec.contact_force_b_n = V.gap[1].contact_load[0];
-      }
+      gear_forces(V.gap[0], rec.gaps[0]);
+      if constexpr (N == 4) gear_forces(V.gap[1], rec.gaps[1]);
     } else {
       rec.verified_residual = std::numeric_limits<double>::infinity();
     }
   } else if constexpr (N == 4) {
-    rec.film_force_b_n = E.gap[1].film_load[0];
-    rec.contact_force_b_n = E.gap[1].contact_load[0];
+    gear_forces(E.gap[1], rec.gaps[1]);
     rec.block_residual = M.balance.block_norm(E.residual);
     rec.gear_residual = M.balance.gear_norm(E.residual);
   }
@@ -84,47 +92,29 @@ FixedGapResult StepRecorder<N>::summarize(int s, const GapEval& G) const {
   return f;
 }
 
+// Gap `gap`'s thickness range, areas, flows and powers at step s (its
+// forces on the gears are the loads').
 template <int N>
-void StepRecorder<N>::record_gap_a(int s, const StepEval<N>& E, const FixedGapResult& fr, StepRecord& rec) {
-  const GapEval& A = E.gap[0];
-  const FilmThicknessRange range = M.steps.film_range(E, s, 0);
-  rec.h_min_m = range.min_m;
-  rec.h_max_m = range.max_m;
-  rec.h_avg_m = A.h_avg;
-  rec.gni = (range.max_m - range.min_m) / (2 * A.h_avg);
-  rec.contact_area_fraction = A.contact_area;
-  rec.drain_leakage_m3_per_s = fr.drain_leakage_m3_per_s;
-  rec.leakage_power_w = rec.face_grid_leakage_power_w = fr.leakage_power_w;
-  rec.shear_power_w = fr.shear_power_w + A.contact_friction_power;
-  rec.contact_friction_power_w = A.contact_friction_power;
-  rec.torque_nm = fr.torque_nm + A.contact_friction_power / M.op.speed_rad_per_s;
-  rec.cavitated_area_fraction = fr.cavitated_area_fraction;
-  rec.net_flow_error = fr.net_flow_error;
-}
-
-// Gap B (the solid bearing) and the gears' balance.
-template <int N>
-void StepRecorder<N>::record_gap_b(int s, const VecN<N>& h, const VecN<N>& rate, const StepEval<N>& E,
-                                   const FixedGapResult& fb, StepRecord& rec) {
-  const GapEval& B = E.gap[N == 4 ? 1 : 0];
-  rec.hb_m = h[N - 1];
-  rec.dhb_m_per_s = rate[N - 1];
-  const FilmThicknessRange range_b = M.steps.film_range(E, s, N == 4 ? 1 : 0);
-  rec.h_min_b_m = range_b.min_m;
-  rec.h_max_b_m = range_b.max_m;
-  rec.h_avg_b_m = B.h_avg;
-  rec.contact_area_fraction_b = B.contact_area;
-  rec.drain_leakage_b_m3_per_s = fb.drain_leakage_m3_per_s;
-  rec.leakage_power_b_w = fb.leakage_power_w;
-  rec.shear_power_b_w = fb.shear_power_w + B.contact_friction_power;
-  rec.contact_friction_power_b_w = B.contact_friction_power;
-  rec.torque_b_nm = fb.torque_nm + B.contact_friction_power / M.op.speed_rad_per_s;
-  rec.cavitated_area_fraction_b = fb.cavitated_area_fraction;
-  rec.net_flow_error = std::max(rec.net_flow_error, fb.net_flow_error);
+void StepRecorder<N>::record_gap(int s, const StepEval<N>& E, int gap, const FixedGapResult& summary,
+                                 GapStep& g) const {
+  const GapEval& G = E.gap[gap];
+  const FilmThicknessRange range = M.steps.film_range(E, s, gap);
+  g.h_min_m = range.min_m;
+  g.h_max_m = range.max_m;
+  g.h_avg_m = G.h_avg;
+  g.gni = (range.max_m - range.min_m) / (2 * G.h_avg);
+  g.contact_area_percent = 100 * G.contact_area;
+  g.drain_leakage_m3_per_s = summary.drain_leakage_m3_per_s;
+  g.leakage_power_w = g.face_grid_leakage_power_w = summary.leakage_power_w;
+  g.shear_power_w = summary.shear_power_w + G.contact_friction_power;
+  g.contact_friction_power_w = G.contact_friction_power;
+  g.torque_n_m = summary.torque_n_m + G.contact_friction_power / M.op.speed_rad_per_s;
+  g.cavitated_area_percent = summary.cavitated_area_percent;
+  g.net_flow_error = summary.net_flow_error;
 }
 
 // Each gap's film temperatures (max over cells, mean film-area weighted), the
-// heat balance of gap A, and the solutions kept with the snapshot's summary.
+// heat balance, and the solutions kept with the snapshot's summary.
 template <int N>
 void StepRecorder<N>::record_temperatures(const StepEval<N>& E, const typename ThermalState<N>::Thermals& T,
                                           std::array<FixedGapResult, kGaps<N>>& fixed, StepRecord& rec) {
@@ -140,13 +130,12 @@ void StepRecorder<N>::record_temperatures(const StepEval<N>& E, const typename T
       area += a;
       tsum += a * Ts.mean_temperature_k;
       tmax = std::max(tmax, Ts.max_temperature_k);
-      if (gap > 0) continue;
-      rec.heat_generated_w += Ts.generated_w();
-      rec.heat_convected_w += Ts.enthalpy_outflow_w + Ts.squeeze_enthalpy_w;
-      rec.heat_to_solids_w += Ts.bushing_heat_w + Ts.gear_heat_w;
+      rec.gaps[gap].heat_generated_w += Ts.generated_w();
+      rec.gaps[gap].heat_convected_w += Ts.enthalpy_outflow_w + Ts.squeeze_enthalpy_w;
+      rec.gaps[gap].heat_to_solids_w += Ts.bushing_heat_w + Ts.gear_heat_w;
     }
-    (gap == 0 ? rec.max_film_temperature_k : rec.max_film_temperature_b_k) = tmax;
-    (gap == 0 ? rec.mean_film_temperature_k : rec.mean_film_temperature_b_k) = area > 0 ? tsum / area : 0;
+    rec.gaps[gap].max_film_temperature_k = tmax;
+    rec.gaps[gap].mean_film_temperature_k = area > 0 ? tsum / area : 0;
   }
 }
 

@@ -33,9 +33,7 @@ struct StepRecorder {
  private:
   void record_loads(int s, const VecN<N>& h, const VecN<N>& rate, const StepEval<N>& E, StepRecord& rec);
   FixedGapResult summarize(int s, const GapEval& G) const;
-  void record_gap_a(int s, const StepEval<N>& E, const FixedGapResult& fr, StepRecord& rec);
-  void record_gap_b(int s, const VecN<N>& h, const VecN<N>& rate, const StepEval<N>& E, const FixedGapResult& fb,
-                    StepRecord& rec);
+  void record_gap(int s, const StepEval<N>& E, int gap, const FixedGapResult& summary, GapStep& g) const;
   void record_temperatures(const StepEval<N>& E, const typename ThermalState<N>::Thermals& T,
                            std::array<FixedGapResult, kGaps<N>>& fixed, StepRecord& rec);
 };

@@ -226,7 +226,7 @@ Assembly assemble(const ExtrudedMesh& mesh, const std::vector<IsoMaterial>& mate
   check_inputs(mesh, materials, dofs, prescribed);
   Assembly out;
   StiffnessAssembly(mesh, materials, kind, dofs, prescribed, threads).run(out);
-  out.time_in_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
 }
 

@@ -191,8 +191,8 @@ bool load(const std::string& file, const std::string& key, PanelGrid* face, Pane
   StructureSummary sum;
   sum.nodes = r.get<std::int32_t>(); sum.elements = r.get<std::int32_t>(); sum.dofs = r.get<std::int32_t>();
   sum.face_panels = r.get<std::int32_t>(); sum.back_panels = r.get<std::int32_t>();
-  sum.mesh_time_in_seconds = r.get<double>(); sum.factorization_time_in_seconds = r.get<double>();
-  sum.influence_time_in_seconds = r.get<double>();
+  sum.mesh_time_s = r.get<double>(); sum.factorization_time_s = r.get<double>();
+  sum.influence_time_s = r.get<double>();
   sum.factor_nonzeros = r.get<double>(); sum.factor_memory_mb = r.get<double>();
   if (!r.ok || r.at != r.n) return false;
   if (kf.rows() != f.panels() || kf.cols() != f.panels() || kb.rows() != f.panels() || kb.cols() != b.panels() ||
@@ -224,7 +224,7 @@ bool save(const std::string& file, const std::string& key, const PanelGrid& face
   w.mat(K_thermal);
   w.put<std::int32_t>(s.nodes); w.put<std::int32_t>(s.elements); w.put<std::int32_t>(s.dofs);
   w.put<std::int32_t>(s.face_panels); w.put<std::int32_t>(s.back_panels);
-  w.put(s.mesh_time_in_seconds); w.put(s.factorization_time_in_seconds); w.put(s.influence_time_in_seconds);
+  w.put(s.mesh_time_s); w.put(s.factorization_time_s); w.put(s.influence_time_s);
   w.put(s.factor_nonzeros); w.put(s.factor_memory_mb);
   w.put<std::uint64_t>(fnv1a64(w.b.data(), w.b.size()));
   try {

@@ -108,7 +108,7 @@ DofMap make_dof_map(const std::vector<double>& prescribed);
 struct Assembly {
   Eigen::SparseMatrix<double> K;   // free x free, lower triangle (column major)
   Eigen::VectorXd lift;            // -K_fp u_p (non-zero prescribed values), size free
-  double time_in_seconds = 0;
+  double time_s = 0;
 };
 Assembly assemble(const ExtrudedMesh& mesh, const std::vector<IsoMaterial>& materials, ElementKind kind,
                   const DofMap& dofs, const std::vector<double>& prescribed, int threads = 0);

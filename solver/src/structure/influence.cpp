@@ -40,8 +40,8 @@ std::string StructureSummary::BriefReport() const {
                 "mesh %.2f s, factorization %.2f s (%.3g factor nonzeros, %.0f MB), influence %.2f s, total %.2f s; "
                 "peak RSS %.0f MB%s%s",
                 ok ? "ok" : "FAILED", from_cache ? " (from cache)" : "", nodes, elements, dofs, face_panels,
-                back_panels, mesh_time_in_seconds, factorization_time_in_seconds, factor_nonzeros, factor_memory_mb,
-                influence_time_in_seconds, wall_time_in_seconds, peak_memory_mb, message.empty() ? "" : ": ",
+                back_panels, mesh_time_s, factorization_time_s, factor_nonzeros, factor_memory_mb,
+                influence_time_s, wall_time_s, peak_memory_mb, message.empty() ? "" : ": ",
                 message.c_str());
   return b;
 }
@@ -335,7 +335,7 @@ InfluenceMatrices compute_influence(const PanelModel& pm, const StructureOptions
   s.face_panels = pm.face.panels();
   s.back_panels = pm.back.panels();
   const Assembly as = assemble(pm.mesh, pm.materials, kind, pm.dofs, pm.prescribed, o.threads);
-  s.mesh_time_in_seconds = as.time_in_seconds;  // assembly (the mesh itself is timed by the caller)
+  s.mesh_time_s = as.time_s;  // assembly (the mesh itself is timed by the caller)
   const auto t1 = Clock::now();
   Cholesky chol;
   std::string err;
@@ -343,7 +343,7 @@ InfluenceMatrices compute_influence(const PanelModel& pm, const StructureOptions
     s.message = err;
     return r;
   }
-  s.factorization_time_in_seconds = since(t1);
+  s.factorization_time_s = since(t1);
   s.factor_nonzeros = chol.factor_nonzeros();
   s.factor_memory_mb = chol.factor_nonzeros() * (sizeof(double) + sizeof(int)) / 1048576.0;
   const auto t2 = Clock::now();
@@ -371,8 +371,8 @@ InfluenceMatrices compute_influence(const PanelModel& pm, const StructureOptions
     s.message = "CHOLMOD solve failed";
     return r;
   }
-  s.influence_time_in_seconds = since(t2);
-  s.wall_time_in_seconds = since(t0);
+  s.influence_time_s = since(t2);
+  s.wall_time_s = since(t0);
   s.peak_memory_mb = peak_rss_mb();
   s.ok = true;
   return r;
@@ -401,7 +401,7 @@ void load_or_build(const std::string& kind, const std::string& key, const Struct
                    Eigen::MatrixXd* K_thermal, StructureSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
   auto finish = [&] {
-    summary->wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary->wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary->peak_memory_mb = fe::peak_rss_mb();
   };
   const std::string file = structure_cache::file_for(o.cache_dir, kind, key);
@@ -415,7 +415,7 @@ void load_or_build(const std::string& kind, const std::string& key, const Struct
   const double t_mesh = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fe::InfluenceMatrices im = fe::compute_influence(pm, o);
   *summary = im.summary;
-  summary->mesh_time_in_seconds += t_mesh;
+  summary->mesh_time_s += t_mesh;
   if (!summary->ok) return;
   *face = pm.face;
   *back = pm.back;

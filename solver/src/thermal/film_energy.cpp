@@ -320,7 +320,7 @@ ThermalSolution solve_film_temperature(const ThermalProblem& tp, const ThermalOp
   eq.temperatures_and_wall_fluxes(x, T);
   eq.energy_balance(T);
   T.status = SolveStatus::Converged;
-  T.wall_time_in_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  T.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return T;
 }
 
