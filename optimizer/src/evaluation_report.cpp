@@ -108,14 +108,13 @@ void print_evaluation_status(const EvaluateArgs& a, const egm::Design& d, const 
 
 // The gap at the end of the period and over it.
 void print_gap(const egm::Result& r, std::ostream& out) {
-  const egm::Metrics& m = r.metrics;
-  const egm::GapMetrics& g = m.gaps[0];
+  const egm::GapMetrics& g = r.metrics.gaps[0];
   char b[1600];
   std::snprintf(b, sizeof b,
                 "gap                h0 %.3f  h1 %.3f  h2 %.3f um (end of period); h min/avg/max %.3f / %.3f / %.3f um\n"
                 "                   GNI %.3f (max %.3f), Lambda %.2f, contact %.2f %%, cavitated %.2f %% of the film\n",
                 r.snapshot_state.h0_m * 1e6, r.snapshot_state.h1_m * 1e6, r.snapshot_state.h2_m * 1e6, g.h_min_m * 1e6,
-                g.h_avg_m * 1e6, g.h_max_m * 1e6, g.gni, g.gni_max, m.lambda, g.contact_area_percent,
+                g.h_avg_m * 1e6, g.h_max_m * 1e6, g.gni, g.gni_max, r.metrics.lambda, g.contact_area_percent,
                 g.cavitated_area_percent);
   out << b;
 }

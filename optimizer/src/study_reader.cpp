@@ -13,22 +13,21 @@
 #include "egmopt/study.hpp"
 #include "film_models.hpp"
 #include "refine_option.hpp"
+#include "study_paths.hpp"
 
 namespace egmopt {
-
-namespace fs = std::filesystem;
 
 namespace {
 
 // [study]: the name, the base design and the output folder (relative to the
 // study file's folder), the random seed.
-void read_study_table(const egm::TomlReader& r, const fs::path& base, OptimizationStudy& s) {
+void read_study_table(const egm::TomlReader& r, const std::filesystem::path& base, OptimizationStudy& s) {
   const egm::TomlReader t = r.table("study");
-  s.name = t.string("name", "study name");
+  const StudyPaths paths = read_study_paths(t, base);
   if (t.has("kind")) t.choice("kind", {"optimize"});
-  s.design_path = (base / t.string("design", "design file, relative to the study file")).lexically_normal().string();
-  s.out_dir = t.has("output") ? (base / t.string("output", "output folder, relative to the study file")).lexically_normal().string()
-                              : ("out/" + s.name);
+  s.name = paths.name;
+  s.design_path = paths.design;
+  s.out_dir = paths.out_dir;
   s.algorithm.seed = static_cast<std::uint64_t>(t.integer_or("seed", 1, 0, 2147483647, "random seed"));
   t.finish();
 }
@@ -263,7 +262,7 @@ OptimizationStudy read_optimization_study_text(const std::string& text, const st
   const egm::TomlReader r(root, path, "");
   OptimizationStudy s;
   s.path = path;
-  read_study_table(r, fs::path(path).parent_path(), s);
+  read_study_table(r, std::filesystem::path(path).parent_path(), s);
   s.conditions = read_conditions(r);
   s.variables = read_variables(r);
   s.objectives = read_objectives(r, s.conditions, s.notices);

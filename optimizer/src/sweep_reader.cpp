@@ -8,22 +8,21 @@
 #include "egm/toml_reader.hpp"
 #include "egmopt/sweep.hpp"
 #include "film_models.hpp"
+#include "study_paths.hpp"
 
 namespace egmopt {
-
-namespace fs = std::filesystem;
 
 namespace {
 
 // [study]: the name, the kind, the design and the output folder (relative to
 // the study file's folder).
-void read_study_table(const egm::TomlReader& r, const fs::path& base, SweepStudy& s) {
+void read_study_table(const egm::TomlReader& r, const std::filesystem::path& base, SweepStudy& s) {
   const egm::TomlReader t = r.table("study");
-  s.name = t.string("name", "study name");
+  const StudyPaths paths = read_study_paths(t, base);
   s.kind = t.choice("kind", egm::names(kSweepKinds));
-  s.design_path = (base / t.string("design", "design file, relative to the study file")).lexically_normal().string();
-  s.out_dir = t.has("output") ? (base / t.string("output", "output folder")).lexically_normal().string()
-                              : ("out/" + s.name);
+  s.name = paths.name;
+  s.design_path = paths.design;
+  s.out_dir = paths.out_dir;
   t.finish();
 }
 
@@ -168,7 +167,7 @@ SweepStudy read_sweep_study_text(std::string_view toml_text, const std::string& 
   const toml::table root = egm::parse_toml_text(toml_text, path);
   const egm::TomlReader r(root, path, "");
   SweepStudy s;
-  read_study_table(r, fs::path(path).parent_path(), s);
+  read_study_table(r, std::filesystem::path(path).parent_path(), s);
   switch (*egm::from_name(kSweepKinds, s.kind)) {
     case SweepKind::Sequence:
       read_sequence(r, s);

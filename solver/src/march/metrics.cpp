@@ -3,10 +3,31 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace egm::march {
 
 namespace {
+
+// The fields of GapMetrics that are the period means of GapStep's.
+constexpr std::pair<double GapMetrics::*, double GapStep::*> kPeriodMeans[] = {
+    {&GapMetrics::shear_power_w, &GapStep::shear_power_w},
+    {&GapMetrics::contact_friction_power_w, &GapStep::contact_friction_power_w},
+    {&GapMetrics::leakage_power_w, &GapStep::leakage_power_w},
+    {&GapMetrics::face_grid_leakage_power_w, &GapStep::face_grid_leakage_power_w},
+    {&GapMetrics::drain_leakage_m3_per_s, &GapStep::drain_leakage_m3_per_s},
+    {&GapMetrics::gni, &GapStep::gni},
+    {&GapMetrics::h_avg_m, &GapStep::h_avg_m},
+    {&GapMetrics::film_force_n, &GapStep::film_force_n},
+    {&GapMetrics::contact_force_n, &GapStep::contact_force_n},
+    {&GapMetrics::contact_area_percent, &GapStep::contact_area_percent},
+    {&GapMetrics::cavitated_area_percent, &GapStep::cavitated_area_percent},
+    {&GapMetrics::torque_n_m, &GapStep::torque_n_m},
+    {&GapMetrics::mean_film_temperature_k, &GapStep::mean_film_temperature_k},
+    {&GapMetrics::heat_generated_w, &GapStep::heat_generated_w},
+    {&GapMetrics::heat_convected_w, &GapStep::heat_convected_w},
+    {&GapMetrics::heat_to_solids_w, &GapStep::heat_to_solids_w},
+};
 
 // Gap `gap`'s period means and extremes over the steps.
 GapMetrics period_means(const std::vector<StepRecord>& period, int gap) {
@@ -15,27 +36,12 @@ GapMetrics period_means(const std::vector<StepRecord>& period, int gap) {
   m.h_min_m = 1e9;
   for (const StepRecord& r : period) {
     const GapStep& g = r.gaps[gap];
-    m.shear_power_w += g.shear_power_w / n;
-    m.contact_friction_power_w += g.contact_friction_power_w / n;
-    m.leakage_power_w += g.leakage_power_w / n;
-    m.face_grid_leakage_power_w += g.face_grid_leakage_power_w / n;
-    m.drain_leakage_m3_per_s += g.drain_leakage_m3_per_s / n;
-    m.gni += g.gni / n;
+    for (const auto& [mean, step] : kPeriodMeans) m.*mean += g.*step / n;
     m.gni_max = std::max(m.gni_max, g.gni);
     m.h_min_m = std::min(m.h_min_m, g.h_min_m);
-    m.h_avg_m += g.h_avg_m / n;
     m.h_max_m = std::max(m.h_max_m, g.h_max_m);
-    m.film_force_n += g.film_force_n / n;
-    m.contact_force_n += g.contact_force_n / n;
-    m.contact_area_percent += g.contact_area_percent / n;
-    m.cavitated_area_percent += g.cavitated_area_percent / n;
     m.net_flow_error = std::max(m.net_flow_error, g.net_flow_error);
-    m.torque_n_m += g.torque_n_m / n;
     m.max_film_temperature_k = std::max(m.max_film_temperature_k, g.max_film_temperature_k);
-    m.mean_film_temperature_k += g.mean_film_temperature_k / n;
-    m.heat_generated_w += g.heat_generated_w / n;
-    m.heat_convected_w += g.heat_convected_w / n;
-    m.heat_to_solids_w += g.heat_to_solids_w / n;
   }
   m.total_power_w = m.shear_power_w + m.leakage_power_w;
   if (m.heat_generated_w > 0)
