@@ -46,7 +46,7 @@ void BM_EvaluatorBatch_Case3(benchmark::State& state) {
     g_wall[threads] = s;
     state.counters["evaluations"] = static_cast<double>(ev.runs());
     state.counters["evals_per_min"] = 60.0 * static_cast<double>(ev.runs()) / s;
-    state.counters["busy_s"] = ev.busy_seconds();
+    state.counters["busy_s"] = ev.busy_time_s();
     if (threads > 1 && g_wall.count(1)) state.counters["speedup"] = g_wall[1] / s;
   }
 }

@@ -46,7 +46,7 @@ std::string fnv1a_hex(const std::string& s) {
 json to_json(const EvalRecord& r) {
   json m = json::object();
   for (const auto& [k, v] : r.metrics) m[k] = std::isfinite(v) ? json(v) : json(nullptr);
-  return json{{"ok", r.ok}, {"status", r.status}, {"message", r.message}, {"metrics", m}, {"seconds", r.seconds}};
+  return json{{"ok", r.ok}, {"status", r.status}, {"message", r.message}, {"metrics", m}, {"wall_time_s", r.wall_time_s}};
 }
 
 EvalRecord from_json(const json& j) {
@@ -54,7 +54,7 @@ EvalRecord from_json(const json& j) {
   r.ok = j.at("ok").get<bool>();
   r.status = j.at("status").get<std::string>();
   r.message = j.value("message", "");
-  r.seconds = j.value("seconds", 0.0);
+  r.wall_time_s = j.value("wall_time_s", j.value("seconds", 0.0));  // ("seconds": a log of an older egmopt)
   for (const auto& [k, v] : j.at("metrics").items()) {
     const auto renamed = renamed_metrics().find(k);  // (a log written before a metric's renaming)
     r.metrics[renamed == renamed_metrics().end() ? k : renamed->second] = v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
@@ -139,7 +139,7 @@ std::vector<std::vector<EvalRecord>> Evaluator::evaluate(const std::vector<std::
       r.status = "failed";
       r.message = e.what();
     }
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard<std::mutex> lock(mu_);
     if (log_) {
       json j = to_json(r);
@@ -151,7 +151,7 @@ std::vector<std::vector<EvalRecord>> Evaluator::evaluate(const std::vector<std::
     }
     cache_[jb.key] = r;
     ++runs_;
-    busy_seconds_ += r.seconds;
+    busy_time_s_ += r.wall_time_s;
     ++done;
     if (on_evaluation) on_evaluation(done, total);
   };

@@ -123,7 +123,7 @@ StudyOutcome write_outputs(const FinishedStudy& f, std::chrono::steady_clock::ti
   write_front(f, oc);
   write_hypervolume_history(f, out);
   write_front_picture(f, out);
-  oc.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  oc.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_run_json(f, oc);
   print_study_report(f, oc, out);
   return oc;

@@ -119,7 +119,7 @@ StudyOutcome outcome_of(const FinishedStudy& f) {
   oc.evaluations = f.session.used();
   oc.runs = f.evaluator.runs();
   oc.reused = f.evaluator.reused();
-  oc.busy_seconds = f.evaluator.busy_seconds();
+  oc.busy_time_s = f.evaluator.busy_time_s();
   oc.front = front;
   for (const auto& p : front) oc.front_x.push_back(f.space.to_physical(p.u));
   oc.hypervolume = f.session.reference().empty() ? 0.0 : f.session.archive().hypervolume(f.session.reference());
@@ -237,9 +237,9 @@ void write_run_json(const FinishedStudy& f, const StudyOutcome& oc) {
   j["evaluations_run"] = oc.runs;
   j["evaluations_reused_from_log"] = oc.reused;
   j["designs_failed"] = oc.failed;
-  j["wall_seconds"] = oc.wall_seconds;
-  j["evaluation_seconds_summed"] = oc.busy_seconds;
-  j["evaluations_per_minute"] = oc.wall_seconds > 0 ? 60.0 * static_cast<double>(oc.runs) / oc.wall_seconds : 0.0;
+  j["wall_time_s"] = oc.wall_time_s;
+  j["evaluation_time_summed_s"] = oc.busy_time_s;
+  j["evaluations_per_minute"] = oc.wall_time_s > 0 ? 60.0 * static_cast<double>(oc.runs) / oc.wall_time_s : 0.0;
   write_text(st.out_dir + "/run.json", j.dump(2) + "\n");
 }
 
@@ -247,8 +247,8 @@ void print_study_report(const FinishedStudy& f, const StudyOutcome& oc, std::ost
   const std::vector<std::string>& onames = f.objective_names;
   out << "designs evaluated  " << oc.evaluations << " (" << oc.runs << " evaluations run now, " << oc.reused
       << " reused from the log, " << oc.failed << " designs failed)\n";
-  out << "wall time          " << num(oc.wall_seconds) << " s";
-  if (oc.runs > 0) out << " (" << num(60.0 * static_cast<double>(oc.runs) / oc.wall_seconds) << " evaluations per minute)";
+  out << "wall time          " << num(oc.wall_time_s) << " s";
+  if (oc.runs > 0) out << " (" << num(60.0 * static_cast<double>(oc.runs) / oc.wall_time_s) << " evaluations per minute)";
   out << "\nPareto front       " << f.session.archive().front().size() << " points, hypervolume " << num(oc.hypervolume) << '\n';
   std::ostringstream tab;
   tab << std::left;

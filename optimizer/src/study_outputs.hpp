@@ -27,7 +27,7 @@ struct FinishedStudy {
   Fitness nominal;
 };
 
-// The counts, the front and its hypervolume (wall_seconds left 0).
+// The counts, the front and its hypervolume (wall_time_s left 0).
 StudyOutcome outcome_of(const FinishedStudy& f);
 
 void write_evaluations_csv(const FinishedStudy& f);

@@ -182,7 +182,7 @@ TEST(OptimizeCli, ThreadCountDoesNotChangeTheStudy) {
     for (std::string line; std::getline(in, line);) {
       auto j = nlohmann::json::parse(line);
       const std::string key = j.at("key");
-      j.erase("seconds");  // (wall time: the one field that may differ)
+      j.erase("wall_time_s");  // (wall time: the one field that may differ)
       logs[t][key] = j.dump();
     }
     fronts[t] = read_json(dir / out / "pareto.json").at("front");

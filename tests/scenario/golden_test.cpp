@@ -71,7 +71,8 @@ void write_study(const fs::path& out) {
 // Keys whose value is a time or a path: not compared.
 bool ignored(const std::string& key) {
   static const std::set<std::string> keys = {"wall_time_s", "thermal_time_s", "seconds", "file", "design_file",
-                                             "study", "design", "evaluation_seconds_summed", "wall_seconds"};
+                                             "study", "design", "evaluation_seconds_summed", "wall_time_s",
+                                             "evaluation_time_summed_s"};
   return keys.count(key) > 0;
 }
 

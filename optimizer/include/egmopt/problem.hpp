@@ -58,7 +58,7 @@ struct EvalRecord {
   std::string status;               // "converged", "not_periodic", "failed", "invalid_design"
   std::string message;
   std::map<std::string, double> metrics;  // see metric_names()
-  double seconds = 0;
+  double wall_time_s = 0;
   bool from_cache = false;          // served from memory or from the log of an earlier run
 };
 
@@ -94,7 +94,7 @@ class Evaluator {
   std::size_t runs() const { return runs_; }              // evaluations actually run by this process
   std::size_t reused() const { return reused_; }          // served from the log of an earlier run
   std::size_t loaded() const { return loaded_; }          // records read from the log at start
-  double busy_seconds() const { return busy_seconds_; }   // summed wall time of the runs
+  double busy_time_s() const { return busy_time_s_; }   // summed wall time of the runs
   // Called (under a lock) after each evaluation finishes.
   std::function<void(std::size_t done, std::size_t total)> on_evaluation;
   static std::string key_of(const std::vector<double>& x);
@@ -109,7 +109,7 @@ class Evaluator {
   std::map<std::string, bool> from_log_;      // keys loaded from the log not yet served
   std::unique_ptr<std::ofstream> log_;
   std::size_t runs_ = 0, reused_ = 0, loaded_ = 0;
-  double busy_seconds_ = 0;
+  double busy_time_s_ = 0;
   std::string full_key(const std::vector<double>& x, std::size_t c) const;
 };
 

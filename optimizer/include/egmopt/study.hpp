@@ -74,7 +74,7 @@ struct StudyOutcome {
   std::size_t runs = 0;               // evaluations run by this process (designs x conditions)
   std::size_t reused = 0;             // served from an earlier run's log
   std::size_t failed = 0;             // designs with a failed condition
-  double hypervolume = 0, wall_seconds = 0, busy_seconds = 0;
+  double hypervolume = 0, wall_time_s = 0, busy_time_s = 0;
 };
 StudyOutcome run_optimization(const OptimizationStudy& st, const OptimizeArgs& a, std::ostream& out);
 
