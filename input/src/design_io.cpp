@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "egm/balance_region.hpp"
 #include "egm/gear.hpp"
 #include "egm/table_readers.hpp"
 #include "egm/text_input.hpp"
@@ -125,19 +126,51 @@ Groove read_groove(const TomlReader& gr, const Polygon& outline) {
   return g;
 }
 
+// A balance region's seal contour (key: hp_region_mm or lp_region_mm), checked
+// as a region on the back (egm/balance_region.hpp); its area and centroid.
+Polygon read_balance_region(const TomlReader& bal, const char* key, const Polygon& outline, const GearPair& pair,
+                            double* area_m2, Vec2* centroid_m) {
+  Polygon region;
+  for (Vec2 v : bal.points(key, "seal contour of the balance region in mm, bushing frame")) region.pts.push_back(v * kMm);
+  if (const std::string why = balance_region_error(region, outline, pair); !why.empty()) bal.fail(key, why);
+  *area_m2 = region.area();
+  *centroid_m = region.centroid();
+  return region;
+}
+
+// One balance area: the region (region_key) or the area and its point;
+// exactly one of the two.
+void read_balance_area(const TomlReader& bal, const char* region_key, const char* area_key, const char* point_key,
+                       const Polygon& outline, const GearPair& pair, Polygon* region, double* area_m2, Vec2* point_m) {
+  if (bal.has(region_key)) {
+    for (const char* k : {area_key, point_key})
+      if (bal.has(k))
+        bal.fail(k, std::string("expected either ") + region_key + " or " + area_key + " with " + point_key + ", not both");
+    *region = read_balance_region(bal, region_key, outline, pair, area_m2, point_m);
+    return;
+  }
+  const bool hp = std::string_view(area_key).starts_with("hp");
+  *area_m2 = bal.number(area_key, hp ? Range::positive() : Range::non_negative(),
+                        hp ? "HP balance area A in mm^2" : "LP balance area in mm^2") * kMm * kMm;
+  *point_m = bal.pair(point_key, hp ? "point (X, Y) of the HP balance force in mm"
+                                    : "centroid of the LP balance area in mm") * kMm;
+  if (!outline.contains(*point_m)) bal.fail(point_key, "expected a point inside the bushing outline");
+}
+
 // [bushing.balance]: the HP and LP balance areas on the back and their points
-// (docs/model.md §11), inside the outline and together smaller than the face.
-Balance read_balance(const TomlReader& bal, const Polygon& outline) {
+// (docs/model.md §11), inside the outline and together smaller than the face;
+// drawn as seal regions, the two must not overlap.
+Balance read_balance(const TomlReader& bal, const Polygon& outline, const GearPair& pair) {
   Balance b;
-  b.hp_area_m2 = bal.number("hp_area_mm2", Range::positive(), "HP balance area A in mm^2") * kMm * kMm;
-  b.hp_point_m = bal.pair("hp_force_point_mm", "point (X, Y) of the HP balance force in mm") * kMm;
-  b.lp_area_m2 = bal.number("lp_area_mm2", Range::non_negative(), "LP balance area in mm^2") * kMm * kMm;
-  b.lp_point_m = bal.pair("lp_centroid_mm", "centroid of the LP balance area in mm") * kMm;
+  read_balance_area(bal, "hp_region_mm", "hp_area_mm2", "hp_force_point_mm", outline, pair, &b.hp_region_m,
+                    &b.hp_area_m2, &b.hp_point_m);
+  read_balance_area(bal, "lp_region_mm", "lp_area_mm2", "lp_centroid_mm", outline, pair, &b.lp_region_m,
+                    &b.lp_area_m2, &b.lp_point_m);
+  if (const double both = overlap_area_m2(b.hp_region_m, b.lp_region_m); both > 1e-12)
+    bal.fail("lp_region_mm", "the LP region overlaps the HP region (" + std::to_string(both / (kMm * kMm)) + " mm^2)");
   b.lp_pressure_fraction =
       bal.number_or("lp_pressure_percent", 0.0, Range::closed(0, 100),
                     "pressure on the LP area, percent of the way from inlet to outlet pressure") / 100;
-  for (auto [key, pt] : {std::pair{"hp_force_point_mm", b.hp_point_m}, std::pair{"lp_centroid_mm", b.lp_point_m}})
-    if (!outline.contains(pt)) bal.fail(key, "expected a point inside the bushing outline");
   const double face_area = outline.area();
   if (b.hp_area_m2 + b.lp_area_m2 > face_area)
     bal.fail("hp_area_mm2", "HP + LP balance areas exceed the bushing's back face (" +
@@ -179,7 +212,7 @@ void read_bushing(const TomlReader& b, const GearPair& pair, BushingSpec& s) {
   s.roughness_rq_m = b.number("roughness_rq_um", Range::closed(0, 20), "RMS roughness of the bushing face in um") * kUm;
   s.materials = read_bushing_materials(b);
   for (const TomlReader& gr : b.tables("grooves")) s.grooves.push_back(read_groove(gr, s.outline_m));
-  s.balance = read_balance(b.table("balance"), s.outline_m);
+  s.balance = read_balance(b.table("balance"), s.outline_m, pair);
   if (auto fr = b.table_opt("friction")) s.friction = read_friction(*fr, s);
   b.finish();
 }

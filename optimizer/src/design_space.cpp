@@ -53,6 +53,13 @@ DesignSpace::DesignSpace(egm::Design base, std::vector<Variable> vars) : base_(s
   if ((names.count("hp_area_mm2") && names.count("hp_area_ratio")) ||
       (names.count("hp_force_y_mm") && names.count("hp_force_y_ratio")))
     throw std::invalid_argument("design variables: give a quantity either absolute or as a ratio, not both");
+  const bool balance_variable = names.count("hp_area_mm2") || names.count("hp_area_ratio") ||
+                                names.count("hp_force_x_mm") || names.count("hp_force_y_mm") ||
+                                names.count("hp_force_y_ratio");
+  if (balance_variable && !base_.bushing.balance.hp_region_m.pts.empty())
+    throw std::invalid_argument(
+        "design variables A, X, Y: the base design draws its HP balance as a seal region (hp_region_mm); the "
+        "variables move an area about a point only (a mapping of A and Y onto the region is not built yet)");
   if (names.count("hp_force_y_ratio") && base_.bushing.balance.hp_point_m.y == 0)
     throw std::invalid_argument("design variable \"hp_force_y_ratio\": the base design's Y is 0, use hp_force_y_mm");
 }
@@ -121,8 +128,10 @@ toml::table DesignSpace::apply_toml(const toml::table& base_file, const std::vec
   const auto& b = d.bushing.balance;
   auto* bal = t["bushing"]["balance"].as_table();
   if (!bal) throw std::invalid_argument("apply_toml: the base design file has no [bushing.balance] table");
-  bal->insert_or_assign("hp_area_mm2", b.hp_area_m2 / (kMm * kMm));
-  bal->insert_or_assign("hp_force_point_mm", toml::array{b.hp_point_m.x / kMm, b.hp_point_m.y / kMm});
+  if (b.hp_region_m.pts.empty()) {  // (a drawn region is not a variable: it stays as the base file has it)
+    bal->insert_or_assign("hp_area_mm2", b.hp_area_m2 / (kMm * kMm));
+    bal->insert_or_assign("hp_force_point_mm", toml::array{b.hp_point_m.x / kMm, b.hp_point_m.y / kMm});
+  }
   if (!t.contains("shaping")) t.insert("shaping", toml::table{});
   auto* sh = t["shaping"].as_table();
   sh->insert_or_assign("step_fraction", d.shaping.step_fraction);

@@ -34,6 +34,20 @@ void write_tooth_spaces_csv(const GeometryArgs& a, const egm::GearPair& pair) {
   }
 }
 
+// The balance areas on the back: drawn as seal regions, or an area about a point.
+void print_balance(const egm::Balance& b, std::ostream& out) {
+  auto line = [&out](const char* name, const egm::Polygon& region, double area_m2, egm::Vec2 point_m) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s A = %.2f mm^2 at (%.3f, %.3f) mm%s", name, area_m2 * 1e6, point_m.x * 1e3,
+                  point_m.y * 1e3, region.pts.empty() ? " (an area about its force point)" : "");
+    out << buf;
+    if (!region.pts.empty()) out << " (seal region, " << region.pts.size() << " vertices: its area and centroid)";
+    out << '\n';
+  };
+  line("balance HP   ", b.hp_region_m, b.hp_area_m2, b.hp_point_m);
+  if (b.lp_area_m2 > 0) line("balance LP   ", b.lp_region_m, b.lp_area_m2, b.lp_point_m);
+}
+
 void print_geometry(const GeometryArgs& a, const egm::Design& d, const egm::GearPair& pair,
                     const std::vector<const egm::GapGrid*>& grids, std::ostream& out) {
   const int z = pair.gear().teeth();
@@ -56,6 +70,7 @@ void print_geometry(const GeometryArgs& a, const egm::Design& d, const egm::Gear
                   [&] { double s = 0; for (int k = 0; k < z; ++k) s += gg->area_of(gg->space_patch(k)); return s; }() * 1e6);
     out << buf;
   }
+  print_balance(d.bushing.balance, out);
   out << "wrote         " << a.out_dir << "/geometry.png, geometry.vtk, tooth_spaces.csv\n";
 }
 

@@ -108,6 +108,11 @@ void draw_overlays(img::Canvas& cv, const Design& d, const GearPair& pair, bool 
     const auto px = cv.to_px(T[k].x, T[k].y);
     cv.text_px(static_cast<int>(px[0]) + 7, static_cast<int>(px[1]) - 7, names[k], {0, 0, 0}, 2);
   }
+  for (const Polygon* region : {&d.bushing.balance.hp_region_m, &d.bushing.balance.lp_region_m}) {
+    pts.clear();  // the seal regions on the back, as seen through the bushing
+    for (Vec2 v : region->pts) pts.push_back({v.x, v.y});
+    if (!pts.empty()) cv.polyline(pts, region == &d.bushing.balance.hp_region_m ? img::Rgb{230, 120, 0} : img::Rgb{0, 150, 150}, true, 3);
+  }
   const Vec2 b = d.bushing.balance.hp_point_m;
   cv.marker(b.x, b.y, {230, 120, 0}, 11);
   const auto pb = cv.to_px(b.x, b.y);
@@ -170,6 +175,8 @@ void write_geometry_png(const std::string& path, const Design& d, const GearPair
   item(groove_hp, "HP relief groove");
   item(groove_lp, "LP relief groove");
   item({230, 120, 0}, "HP balance force point");
+  if (!d.bushing.balance.hp_region_m.pts.empty()) item({230, 120, 0}, "HP balance seal (back)");
+  if (!d.bushing.balance.lp_region_m.pts.empty()) item({0, 150, 150}, "LP balance seal (back)");
   item({0, 0, 0}, "tracking points T0,T1,T2");
   char info[128];
   std::snprintf(info, sizeof info, "grid %d x %d per gear", grids[0]->grid.n_xi(), grids[0]->grid.n_eta);

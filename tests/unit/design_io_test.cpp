@@ -198,3 +198,45 @@ TEST(DesignIo, EndlessFileIsAnInputError) {
   const std::string e = error_of("/dev/zero");
   EXPECT_NE(e.find("/dev/zero: design file larger than 16 MiB"), std::string::npos) << e;
 }
+
+// Balance areas drawn as seal regions: their area and centroid are the
+// design's A and force point; each bad region names its key and why.
+TEST(DesignIo, BalanceRegionsGiveTheirAreaAndCentroid) {
+  const std::string hp = "hp_area_mm2 = 615.0\nhp_force_point_mm = [15.0, -6.47]";
+  const std::string lp = "lp_area_mm2 = 300.0\nlp_centroid_mm = [15.0, 8.0]";
+  const std::string region = "hp_region_mm = [[9.0, -2.0], [21.0, -2.0], [21.0, -10.0], [9.0, -10.0]]";
+  const egm::Design d = egm::load_design(variant("region", hp + "\n" + lp,
+                                                 region + "\nlp_region_mm = [[9.0, 2.0], [21.0, 2.0], [21.0, 10.0], [9.0, 10.0]]"));
+  const egm::Balance& b = d.bushing.balance;
+  EXPECT_NEAR(b.hp_area_m2 / 96e-6, 1.0, 1e-12);  // 12 x 8 mm
+  EXPECT_NEAR(b.hp_point_m.x, 15e-3, 1e-15);
+  EXPECT_NEAR(b.hp_point_m.y, -6e-3, 1e-15);
+  EXPECT_NEAR(b.lp_area_m2 / 96e-6, 1.0, 1e-12);
+  EXPECT_NEAR(b.lp_point_m.y, 6e-3, 1e-15);
+  EXPECT_EQ(b.hp_region_m.pts.size(), 4u);
+
+  const struct {
+    const char* name;
+    std::string to, key, why;
+  } bad[] = {
+      {"region_and_area", region + "\n" + hp, "hp_area_mm2", "expected either hp_region_mm or hp_area_mm2"},
+      {"region_outside", "hp_region_mm = [[9.0, -2.0], [21.0, -2.0], [21.0, -30.0], [9.0, -10.0]]", "hp_region_mm",
+       "(21, -30) mm lies outside the bushing outline"},
+      {"region_on_bore", "hp_region_mm = [[5.0, -2.0], [21.0, -2.0], [21.0, -10.0], [5.0, -10.0]]", "hp_region_mm",
+       "meets the drive gear's bore"},
+      {"region_crossing", "hp_region_mm = [[9.0, -2.0], [21.0, -10.0], [21.0, -2.0], [9.0, -10.0]]", "hp_region_mm",
+       "expected a simple polygon"},
+      {"region_two_points", "hp_region_mm = [[9.0, -2.0], [21.0, -2.0]]", "hp_region_mm", "at least 3 vertices"},
+  };
+  for (const auto& c : bad) {
+    const std::string e = error_of(variant(c.name, hp, c.to));
+    EXPECT_NE(e.find("bushing.balance." + c.key), std::string::npos) << c.name << ": " << e;
+    EXPECT_NE(e.find(c.why), std::string::npos) << c.name << ": " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << c.name << ": one line";
+  }
+  const std::string overlap =
+      error_of(variant("regions_overlap", hp + "\n" + lp,
+                       region + "\nlp_region_mm = [[9.0, -4.0], [21.0, -4.0], [21.0, 5.0], [9.0, 5.0]]"));
+  EXPECT_NE(overlap.find("bushing.balance.lp_region_mm"), std::string::npos) << overlap;
+  EXPECT_NE(overlap.find("overlaps the HP region (24.0"), std::string::npos) << overlap;  // 12 x 2 mm
+}

@@ -116,6 +116,23 @@ TEST(DesignSpace, RejectsUnknownRepeatedAndOutOfRangeVariables) {
   EXPECT_THROW(s.apply({10.0}), egm::InputError);
 }
 
+// A base design that draws its HP balance as a seal region: the balance
+// variables (an area about a point) do not apply and say so; the shaping
+// variables do.
+TEST(DesignSpace, BalanceVariablesOnADrawnRegionAreRefused) {
+  egm::Design base = egm::load_design(kSrc + "/designs/case1b.toml");
+  base.bushing.balance.hp_region_m = {{{9e-3, -2e-3}, {21e-3, -2e-3}, {21e-3, -10e-3}, {9e-3, -10e-3}}};
+  for (const char* v : {"hp_area_ratio", "hp_force_y_ratio", "hp_force_x_mm"}) {
+    try {
+      DesignSpace(base, {{v, "", 0.9, 1.1}});
+      ADD_FAILURE() << v << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("seal region (hp_region_mm)"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(DesignSpace(base, {{"step_fraction", "", 0, 0.5}}));
+}
+
 TEST(DesignSpace, WrittenDesignFileLoadsToTheSameDesign) {
   const DesignSpace s(egm::load_design(kSrc + "/designs/case1b.toml"),
                       {{"hp_area_ratio", "", 0.9, 1.1}, {"hp_force_y_ratio", "", 0.8, 1.2}, {"wedge_depth_um", "", 0, 10}});

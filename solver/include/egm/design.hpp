@@ -62,6 +62,10 @@ struct Balance {
   Vec2 hp_point_m;                      // (X_bal, Y); Y is a design variable
   double lp_area_m2 = 0;
   Vec2 lp_point_m;
+  // The seal-bounded regions on the back (bushing frame; egm/balance_region.hpp),
+  // when the design draws them: then A and the point are the region's area
+  // and centroid. Empty: the FE model loads a disk of area A about the point.
+  Polygon hp_region_m, lp_region_m;
   // Pressure on the LP area (a floating bearing's "nose", seed §7.2.4):
   // p_in + fraction (p_out - p_in), fraction in [0, 1]; 0 = the inlet pressure.
   double lp_pressure_fraction = 0;

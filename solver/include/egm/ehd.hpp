@@ -40,6 +40,10 @@ class DeformationModel {
   std::string report() const;
   const BushingInfluence& bushing() const { return bushing_; }
   const GearInfluence& gear() const { return gear_; }
+  // The back panels' pressure per Pa of the HP and of the LP balance pressure
+  // (region_panel_load or disk_panel_load, egm/structure.hpp).
+  const Eigen::VectorXd& back_load_per_pa_hp() const { return back_load_pa_per_pa_hp_; }
+  const Eigen::VectorXd& back_load_per_pa_lp() const { return back_load_pa_per_pa_lp_; }
   // The solid bearing of an asymmetric machine (docs/model.md §11): the
   // bushing's body (outline, bores, layers, materials) pressed on its cover,
   // i.e. its whole back face held in z (constraint "back_face"), with no

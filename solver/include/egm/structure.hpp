@@ -117,6 +117,16 @@ struct PanelGrid {
   std::vector<double> corner_w;
 };
 
+// The back panels' load of a balance area, in Pa per Pa behind its seal.
+// Of a region (Balance::hp_region_m): each panel's share of the region (its
+// slot clipped by the polygon) over the panel's area, a sliver in a slot
+// without a panel (the mesh's edge) to the nearest panel; so sum over the
+// panels of load x area is the region's area. Of an area A about a point
+// (no region drawn): the panels whose centres lie in the disk of area A,
+// scaled so that their area is A.
+Eigen::VectorXd region_panel_load(const PanelGrid& back, const Polygon& region);
+Eigen::VectorXd disk_panel_load(const PanelGrid& back, double area_m2, Vec2 point_m);
+
 // Bushing, in the bushing frame. Face = the gap side (z = 0), back = z = t.
 struct BushingInfluence {
   PanelGrid face, back;

@@ -55,12 +55,18 @@ DeformationModel::DeformationModel(const Design& d, const StructureOptions& o)
     solid.bushing.constraint = "back_face";
     solid_ = bushing_influence(solid, o);
   }
-  // The balance areas on the back (docs/model.md §1: an area and its force
-  // point): disks of that area about their points, over the back panels.
+  const Balance& bal = d.bushing.balance;
   const PanelGrid& B = bushing_.back;
+  if (!bal.hp_region_m.pts.empty()) {  // the seal-bounded regions, exactly
+    back_load_pa_per_pa_hp_ = region_panel_load(B, bal.hp_region_m);
+    back_load_pa_per_pa_lp_ = bal.lp_region_m.pts.empty() ? disk_panel_load(B, bal.lp_area_m2, bal.lp_point_m)
+                                                           : region_panel_load(B, bal.lp_region_m);
+    return;
+  }
+  // The balance areas as an area and its force point (docs/model.md §11):
+  // disks of that area about their points, over the back panels.
   back_load_pa_per_pa_hp_ = Eigen::VectorXd::Zero(B.panels());
   back_load_pa_per_pa_lp_ = Eigen::VectorXd::Zero(B.panels());
-  const Balance& bal = d.bushing.balance;
   for (int k = 0; k < B.panels(); ++k) {
     const double rh = std::sqrt(bal.hp_area_m2 / kPi), rl = std::sqrt(bal.lp_area_m2 / kPi);
     if ((B.centre_m[k] - bal.hp_point_m).norm() <= rh) back_load_pa_per_pa_hp_[k] = 1;
