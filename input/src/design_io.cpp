@@ -212,7 +212,7 @@ void read_bushing(const TomlReader& b, const GearPair& pair, BushingSpec& s) {
   s.roughness_rq_m = b.number("roughness_rq_um", Range::closed(0, 20), "RMS roughness of the bushing face in um") * kUm;
   s.materials = read_bushing_materials(b);
   for (const TomlReader& gr : b.tables("grooves")) s.grooves.push_back(read_groove(gr, s.outline_m));
-  s.balance = read_balance(b.table("balance"), s.outline_m, pair);
+  if (auto bal = b.table_opt("balance")) s.balance = read_balance(*bal, s.outline_m, pair);
   if (auto fr = b.table_opt("friction")) s.friction = read_friction(*fr, s);
   b.finish();
 }
@@ -277,6 +277,12 @@ Polygon twin_circle_outline(double d, double rb, int n) {
     p.pts.push_back({d + rb * std::cos(a), rb * std::sin(a)});
   }
   return p;
+}
+
+void require_balance(const Design& design) {
+  if (design.bushing.balance.hp_area_m2 > 0) return;
+  throw InputError(design.source_path + ": bushing.balance: missing; a balanced bushing needs its balance areas ("
+                   "`egmopt geometry " + design.source_path + "` prints a nominal [bushing.balance] for this design)");
 }
 
 Design load_design(const std::string& path) {

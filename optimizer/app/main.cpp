@@ -27,6 +27,12 @@ CLI::App* add_geometry(CLI::App& app, egmopt::GeometryArgs& geo) {
   g->add_option("--angle", geo.angle_deg, "shaft angle in degrees")->default_val(0.0);
   g->add_option("--out", geo.out_dir, "output folder")->default_val("out/geometry");
   g->add_option("--refine", geo.refine, "grid refinement level (each level: 4x cells)")->default_val(0);
+  g->add_option("--balance-op", geo.balance_op, "operating condition of the nominal balance's face load")
+      ->default_val("pressure_bar=100,speed_rpm=1000");
+  g->add_option("--balance-gap-um", geo.balance_gap_um, "uniform gap of the nominal balance's face load (um)")
+      ->default_val(3.0);
+  g->add_option("--over-balance-percent", geo.over_balance_percent, "the nominal balance's HP area above the face load's")
+      ->default_val(3.0);
   return g;
 }
 

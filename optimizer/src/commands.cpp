@@ -238,7 +238,10 @@ int run_full_evaluation(const EvaluateArgs& a, const egm::Design& d, const egm::
 int run_evaluate(const EvaluateArgs& a, std::ostream& out) {
   const egm::Design d = egm::load_design(a.design);
   const egm::OperatingCondition op = parse_operating_condition(a.op);
-  if (a.fixed_gap_um.empty()) return run_full_evaluation(a, d, op, out);
+  if (a.fixed_gap_um.empty()) {
+    egm::require_balance(d);
+    return run_full_evaluation(a, d, op, out);
+  }
   return run_fixed_gap_evaluation(a, d, op, out);
 }
 

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "egm/design_io.hpp"
+#include "egm/face_load.hpp"
+#include "egm/input_error.hpp"
 #include "egm/gap.hpp"
 #include "egm/gear.hpp"
 #include "egm/io.hpp"
@@ -48,6 +50,32 @@ void print_balance(const egm::Balance& b, std::ostream& out) {
   if (b.lp_area_m2 > 0) line("balance LP   ", b.lp_region_m, b.lp_area_m2, b.lp_point_m);
 }
 
+// The face's hydrostatic load over a pitch and the balance that carries it,
+// as the design file's lines.
+void print_nominal_balance(const GeometryArgs& a, const egm::Design& d, std::ostream& out) {
+  if (!(a.balance_gap_um > 0) || !(a.over_balance_percent > -100))
+    throw egm::InputError("geometry: --balance-gap-um: expected > 0; --over-balance-percent: expected > -100");
+  const egm::OperatingCondition op = parse_operating_condition(a.balance_op);
+  constexpr int kAngles = 8;
+  const egm::FaceLoad f = egm::hydrostatic_face_load(d, op, a.balance_gap_um * 1e-6, kAngles);
+  if (!f.ok) {
+    out << "face load     not computed: " << f.message << '\n';
+    return;
+  }
+  const double A = f.equivalent_area_m2 * (1 + a.over_balance_percent / 100);
+  char buf[600];
+  std::snprintf(buf, sizeof buf,
+                "face load     hydrostatic, uniform %.3g um gap, %d angles of a pitch at %s: %.2f mm^2 x delivery "
+                "pressure at (%.3f, %.3f) mm (%.2f .. %.2f mm^2 over the pitch)\n"
+                "              a nominal balance at %.3g %% over-balance, for [bushing.balance]:\n"
+                "              hp_area_mm2 = %.1f\n"
+                "              hp_force_point_mm = [%.3f, %.3f]\n",
+                a.balance_gap_um, kAngles, a.balance_op.c_str(), f.equivalent_area_m2 * 1e6, f.centre_m.x * 1e3,
+                f.centre_m.y * 1e3, f.min_area_m2 * 1e6, f.max_area_m2 * 1e6, a.over_balance_percent, A * 1e6,
+                f.centre_m.x * 1e3, f.centre_m.y * 1e3);
+  out << buf;
+}
+
 void print_geometry(const GeometryArgs& a, const egm::Design& d, const egm::GearPair& pair,
                     const std::vector<const egm::GapGrid*>& grids, std::ostream& out) {
   const int z = pair.gear().teeth();
@@ -71,6 +99,7 @@ void print_geometry(const GeometryArgs& a, const egm::Design& d, const egm::Gear
     out << buf;
   }
   print_balance(d.bushing.balance, out);
+  print_nominal_balance(a, d, out);
   out << "wrote         " << a.out_dir << "/geometry.png, geometry.vtk, tooth_spaces.csv\n";
 }
 

@@ -241,6 +241,7 @@ void check_base_design(const OptimizationStudy& s) {
   egm::Design base_design;
   try {
     base_design = egm::load_design(s.design_path);
+    egm::require_balance(base_design);
   } catch (const egm::InputError& e) {
     throw egm::InputError(s.path + ": study.design: " + e.what());
   }

@@ -10,6 +10,7 @@ namespace egmopt {
 int run_sweep(const SweepArgs& a, std::ostream& out) {
   const SweepStudy st = read_sweep_study(a.study);
   const egm::Design base = egm::load_design(st.design_path);
+  if (st.kind != "load_support") egm::require_balance(base);  // (fixed gaps need none)
   switch (egm::from_name(kSweepKinds, st.kind).value_or(SweepKind::LoadSupport)) {
     case SweepKind::OperatingPoints: return run_operating_points(st, base, a, out);
     case SweepKind::Sequence: return run_sequence(st, base, a, out);

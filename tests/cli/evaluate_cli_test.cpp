@@ -5,6 +5,7 @@
 // option give one line naming it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -147,9 +148,47 @@ TEST(GeometryCli, WritesPictureGridTableAndCheck) {
   std::snprintf(expect, sizeof expect, "displacement  %.3f cc/rev from the geometry, %.3f stated", pair.displacement_m3() * 1e6,
                 d.stated_displacement_m3 * 1e6);
   EXPECT_NE(out.find(expect), std::string::npos) << out;
+  // the nominal balance, printed as the design file's lines: they load, and
+  // carry the face load (its own test: face_load_test) at the stated 3 %
+  const std::size_t at = out.find("hp_area_mm2 = ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string area = out.substr(at, out.find('\n', at) - at);
+  const std::size_t pt = out.find("hp_force_point_mm = ");
+  const std::string point = out.substr(pt, out.find('\n', pt) - pt);
+  const egm::Design nominal = egm::load_design(egm_test::design_variant(
+      "case1b", "geometry_cli", "nominal", "hp_area_mm2 = 615.0\nhp_force_point_mm = [15.0, -6.47]", area + "\n" + point));
+  EXPECT_NEAR(nominal.bushing.balance.hp_area_m2 * 1e6, 1.03 * 595.79, 0.1) << area;
+  EXPECT_NEAR(nominal.bushing.balance.hp_point_m.y * 1e3, -6.51, 0.01) << point;
   EXPECT_EQ(sh(kEgmopt + " geometry " + kSrc + "/designs/case1b.toml --refine 7 --out " + (dir / "bad").string() +
                " > /dev/null 2>&1"),
             2);
+}
+
+// A new design without [bushing.balance]: `egmopt geometry` runs and prints
+// a nominal balance for it, a fixed-gap evaluation runs (it needs none), and
+// a full evaluation is refused with exit 2, saying where to get one.
+TEST(GeometryCli, DesignWithoutBalanceIsToldHowToGetOne) {
+  const fs::path dir = fresh_dir("geometry_cli_no_balance");
+  const std::string design = egm_test::design_variant(
+      "case1b", "geometry_cli", "no_balance",
+      "[bushing.balance]            # ours: see designs/README.md, \"The nominal balance\"\nhp_area_mm2 = 615.0\n"
+      "hp_force_point_mm = [15.0, -6.47]\nlp_area_mm2 = 300.0\nlp_centroid_mm = [15.0, 8.0]\n",
+      "");
+  ASSERT_EQ(sh(kEgmopt + " geometry " + design + " --out " + (dir / "g").string() + " > " + (dir / "g.txt").string() +
+               " 2>&1"),
+            0)
+      << text_of(dir / "g.txt");
+  EXPECT_NE(text_of(dir / "g.txt").find("hp_area_mm2 = 613.7"), std::string::npos) << text_of(dir / "g.txt");
+  EXPECT_EQ(sh(kEgmopt + " evaluate " + design + " --op pressure_bar=100,speed_rpm=1000 --fixed-gap-um 2,4,3 --out " +
+               (dir / "f").string() + " > /dev/null 2>&1"),
+            0);
+  EXPECT_EQ(sh(kEgmopt + " evaluate " + design + " --op pressure_bar=100,speed_rpm=1000 --out " + (dir / "e").string() +
+               " > " + (dir / "e.txt").string() + " 2>&1"),
+            2);
+  const std::string e = text_of(dir / "e.txt");
+  EXPECT_NE(e.find("bushing.balance: missing"), std::string::npos) << e;
+  EXPECT_NE(e.find("`egmopt geometry " + design + "` prints a nominal [bushing.balance]"), std::string::npos) << e;
+  EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;  // one line
 }
 
 // The asymmetric machine through the command line: both gaps in the

@@ -23,6 +23,12 @@ Design load_design_text(std::string_view toml_text, const std::string& path);
 // design.source_path.
 void validate_design(const Design& design);
 
+// A balanced bushing (a full evaluation, a study, an operating-point sweep)
+// needs [bushing.balance]; a design may leave it out to get a nominal one from
+// `egmopt geometry` (which, like a fixed-gap evaluation, needs none). Throws
+// an InputError that says so if the design has none.
+void require_balance(const Design& design);
+
 // Twin-circle bushing outline: union of two circles of radius rb about the
 // gear centres (0,0) and (d,0), as one polygon with n points per circle.
 Polygon twin_circle_outline(double d, double rb, int n = 180);

@@ -12,6 +12,10 @@ struct GeometryArgs {
   std::string design, out_dir = "out/geometry";
   double angle_deg = 0;
   int refine = 0;
+  // The nominal balance: the face's hydrostatic load at a uniform gap over a
+  // pitch at this operating condition, carried at this over-balance.
+  std::string balance_op = "pressure_bar=100,speed_rpm=1000";
+  double balance_gap_um = 3, over_balance_percent = 3;
 };
 int run_geometry(const GeometryArgs& a, std::ostream& out);
 

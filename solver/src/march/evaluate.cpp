@@ -57,10 +57,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// What the options and the condition must be before anything runs; "" if fine.
+// What the design, the options and the condition must be before anything
+// runs; "" if fine.
 template <int N>
-std::string input_error(const ModelOptions& o, const OperatingCondition& op) {
+std::string input_error(const Design& d, const ModelOptions& o, const OperatingCondition& op) {
   std::string err;
+  if (!(d.bushing.balance.hp_area_m2 > 0)) return "design: no HP balance area (Balance::hp_area_m2 must be > 0)";
   if (!o.IsValid(&err)) return "options: " + err;
   if (!(op.speed_rad_per_s > 0)) return "operating condition: speed must be > 0";
   if constexpr (N == 4) {
@@ -213,7 +215,7 @@ template <int N>
 Result evaluate_n(const Design& d, const OperatingCondition& op, const ModelOptions& o) {
   const auto t0 = Clock::now();
   Result res;
-  res.message = input_error<N>(o, op);
+  res.message = input_error<N>(d, o, op);
   if (!res.message.empty()) return res;
   try {
     March<N> M(d, op, o);
