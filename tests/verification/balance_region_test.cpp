@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "../solver/src/structure/fe.hpp"
 #include "egm/balance_region.hpp"
 #include "egm/design_io.hpp"
 #include "egm/structure.hpp"
@@ -26,6 +27,41 @@ StructureOptions coarse() {
   o.element_size_m = 1.5e-3;
   o.layers = 4;
   return o;
+}
+
+// The face's z-displacement of a direct FE solve under a back load, at every
+// face node, against the influence matrices' (K_back x the panel loads,
+// interpolated to the node): the largest and the rms difference over max |u|.
+struct NodeError {
+  double max = 0, rms = 0, umax = 0;
+};
+NodeError against_direct_solve(const Design& d, const Polygon& region, const Eigen::VectorXd& panel_load) {
+  const BushingInfluence b = bushing_influence(d, coarse());
+  const fe::PanelModel pm = fe::bushing_model(d, coarse());
+  const fe::Assembly as = fe::assemble(pm.mesh, pm.materials, fe::ElementKind::IncompatibleModes, pm.dofs, pm.prescribed);
+  fe::Cholesky ch;
+  std::string err;
+  EXPECT_TRUE(ch.factorize(as.K, &err)) << err;
+  // the region's indicator, integrated on 32 x 32 parts of each cell (the
+  // cut cells' error: a part in 1024 of a cell along the region's edge)
+  Eigen::MatrixXd x = pm.restrict_to_free(
+      fe::pressure_load(pm.mesh, true, [&](Vec2 p) { return region.contains(p) ? 1.0 : 0.0; }, 1, 32));
+  EXPECT_TRUE(ch.solve(x));
+  const Eigen::VectorXd u_panel = b.K_back * panel_load;
+  NodeError e;
+  int n = 0;
+  for (int pn = 0; pn < pm.mesh.plane_nodes(); ++pn) {
+    const int dz = pm.face_node_z_dof(pn);
+    if (dz < 0) continue;
+    const double ur = x(dz, 0), uk = b.face.interpolate(u_panel, pm.mesh.plane_xy[pn]);
+    e.umax = std::max(e.umax, std::abs(ur));
+    e.max = std::max(e.max, std::abs(uk - ur));
+    e.rms += (uk - ur) * (uk - ur);
+    ++n;
+  }
+  e.rms = std::sqrt(e.rms / n) / e.umax;
+  e.max /= e.umax;
+  return e;
 }
 
 // A region on Case 1B's HP side, between the bores: 12 x 8 mm, centroid (15, -6) mm.
@@ -86,4 +122,23 @@ TEST(BalanceRegion, MirroredFaceAndBackLoadsDoNotBend) {
   EXPECT_GT(bend, 0);
   EXPECT_LT(left, 0.25 * bend);
   EXPECT_LT(left, 1.0 * t / E);
+}
+
+// The influence matrices' deformation under a region's back load against a
+// direct FE solve of the plate with the region's pressure integrated on the
+// elements themselves (not through the panels). The disk of the same area
+// about the same point, as a design without a drawn region is loaded, is
+// another load: its difference from the region's solve is printed beside.
+// Measured (coarse mesh): max 1.59 %, rms 0.44 % of max |u| (a disk of the
+// same area and point: 1.97 %, 0.49 %); bounds at ~2x.
+TEST(BalanceRegion, BackLoadMatchesADirectSolveOfThePlate) {
+  const Design d = load_design(egm_test::kSrc + "/designs/case1b.toml");
+  const BushingInfluence b = bushing_influence(d, coarse());
+  ASSERT_TRUE(b.summary.ok) << b.summary.message;
+  const NodeError region = against_direct_solve(d, kHpRect, region_panel_load(b.back, kHpRect));
+  const NodeError disk = against_direct_solve(d, kHpRect, disk_panel_load(b.back, kHpRect.area(), kHpRect.centroid()));
+  std::printf("  region's panels vs direct: max %.2f %%, rms %.2f %% of max |u| = %.3e m/Pa; a disk of its area: max %.2f %%, rms %.2f %%\n",
+              100 * region.max, 100 * region.rms, region.umax, 100 * disk.max, 100 * disk.rms);
+  EXPECT_LT(region.max, 0.03);
+  EXPECT_LT(region.rms, 0.01);
 }
