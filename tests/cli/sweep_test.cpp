@@ -211,6 +211,20 @@ TEST(Sweep, OperatingPointsEndToEnd) {
   }
   ASSERT_EQ(run("sweep " + study + " --quiet", log), 0);
   EXPECT_NE(read(log).find("2 already done"), std::string::npos) << read(log);
+  // A log an older egmopt wrote (the torque under its old name) resumes with
+  // the column filled: the same table, nothing re-run.
+  {
+    std::string text = read(out / "results.jsonl");
+    for (std::size_t k; (k = text.find("\"lateral_torque_n_m\"")) != std::string::npos;)
+      text.replace(k, 20, "\"lateral_torque_nm\"");
+    std::ofstream(out / "results.jsonl") << text;
+  }
+  ASSERT_EQ(run("sweep " + study + " --quiet", log), 0);
+  EXPECT_NE(read(log).find("2 already done"), std::string::npos) << read(log);
+  const auto resumed = csv_rows(out / "operating_points.csv");
+  ASSERT_EQ(resumed.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    EXPECT_EQ(resumed[i].at("lateral_torque_n_m"), rows[i].at("lateral_torque_n_m")) << i;
 }
 
 // A point that fails (the bushing lifts off: a sixth of the HP balance area)
